@@ -1,0 +1,9 @@
+# ONNX import and dialect lowering (NEMO, Quantlab, float + post-training quantization).
+file(GLOB WREN_FRONTEND_SRC CONFIGURE_DEPENDS src/*.cpp)
+if(WREN_FRONTEND_SRC)
+  add_library(wren_frontend ${WREN_FRONTEND_SRC})
+  target_include_directories(wren_frontend PUBLIC include)
+  target_link_libraries(wren_frontend PUBLIC wren_ir PRIVATE onnx_proto protobuf::libprotobuf wren_warnings)
+else()
+  add_library(wren_frontend INTERFACE)
+endif()

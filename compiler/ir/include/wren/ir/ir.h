@@ -1,0 +1,92 @@
+// wren's integer graph IR: what every front end (NEMO, Quantlab, float + PTQ)
+// lowers to and what the tiler consumes. Batch 1, HWC activations, weights
+// already in kernel layout, every op's integer semantics fully given by its
+// kernel parameters (kernels/*.h) — nothing refers back to the ONNX except
+// the names kept for reports.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "wren/kernels/add.h"
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/linear.h"
+#include "wren/kernels/pool.h"
+#include "wren/kernels/requant.h"
+
+namespace wren::ir {
+
+using kernels::DType;
+
+enum class Dialect { nemo, quantlab, float_ptq };
+const char* dialect_name(Dialect d);
+std::optional<Dialect> dialect_from_name(const std::string& name);
+
+struct Shape {
+  int h = 1, w = 1, c = 1;
+  long long elements() const { return static_cast<long long>(h) * w * c; }
+  bool operator==(const Shape&) const = default;
+};
+
+struct Tensor {
+  std::string name;
+  Shape shape;
+  DType dtype = DType::u8;
+  // Real value = integer * scale where known (float path; final outputs use
+  // the manifest's quantum); 0 when the dialect does not say.
+  double scale = 0.0;
+};
+
+enum class OpType { conv2d, maxpool, avgpool, add, linear };
+const char* op_type_name(OpType t);
+
+using OpParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
+                              kernels::LinearParams>;
+
+struct Op {
+  std::string name;                        // layer name, as in golden files and reports
+  OpType type = OpType::conv2d;
+  std::vector<int> inputs;                 // tensor ids (add: two)
+  int output = -1;                         // tensor id
+  OpParams params;
+  std::vector<int8_t> weights;             // conv: OHWI; linear: [out][in]
+  std::vector<int32_t> bias;               // linear only, optional
+  kernels::Requant rq;                     // conv, avgpool, linear with 8-bit output
+  std::vector<std::string> source_nodes;   // ONNX nodes fused into this op
+
+  const kernels::Conv2dParams& conv() const { return std::get<kernels::Conv2dParams>(params); }
+  const kernels::Pool2dParams& pool() const { return std::get<kernels::Pool2dParams>(params); }
+  const kernels::AddParams& add() const { return std::get<kernels::AddParams>(params); }
+  const kernels::LinearParams& linear() const { return std::get<kernels::LinearParams>(params); }
+  long long macs() const;
+};
+
+// How the network's int32 outputs are read (ONNX Gather/Sigmoid after the
+// last layer, PULP-Dronet's steering and collision heads).
+struct OutputHeads {
+  int steering_index = 0;
+  int collision_index = 1;
+  bool collision_sigmoid = true;
+};
+
+struct Graph {
+  std::string name;
+  Dialect dialect = Dialect::nemo;
+  std::vector<Tensor> tensors;
+  std::vector<Op> ops;       // topological order
+  int input = -1;            // tensor id of the network input
+  std::vector<int> outputs;  // tensor ids of the network outputs
+  OutputHeads heads;
+
+  int add_tensor(Tensor t) {
+    tensors.push_back(std::move(t));
+    return static_cast<int>(tensors.size()) - 1;
+  }
+  const Tensor& tensor(int id) const { return tensors.at(static_cast<std::size_t>(id)); }
+  long long macs() const;
+};
+
+}  // namespace wren::ir

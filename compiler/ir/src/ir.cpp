@@ -1,0 +1,46 @@
+#include "wren/ir/ir.h"
+
+namespace wren::ir {
+
+const char* dialect_name(Dialect d) {
+  switch (d) {
+    case Dialect::nemo: return "nemo";
+    case Dialect::quantlab: return "quantlab";
+    case Dialect::float_ptq: return "float";
+  }
+  return "unknown";
+}
+
+std::optional<Dialect> dialect_from_name(const std::string& name) {
+  if (name == "nemo") return Dialect::nemo;
+  if (name == "quantlab") return Dialect::quantlab;
+  if (name == "float") return Dialect::float_ptq;
+  return std::nullopt;
+}
+
+const char* op_type_name(OpType t) {
+  switch (t) {
+    case OpType::conv2d: return "conv2d";
+    case OpType::maxpool: return "maxpool";
+    case OpType::avgpool: return "avgpool";
+    case OpType::add: return "add";
+    case OpType::linear: return "linear";
+  }
+  return "unknown";
+}
+
+long long Op::macs() const {
+  switch (type) {
+    case OpType::conv2d: return conv().macs();
+    case OpType::linear: return static_cast<long long>(linear().in_features) * linear().out_features;
+    default: return 0;
+  }
+}
+
+long long Graph::macs() const {
+  long long total = 0;
+  for (const auto& op : ops) total += op.macs();
+  return total;
+}
+
+}  // namespace wren::ir

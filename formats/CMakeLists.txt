@@ -1,0 +1,10 @@
+# Readers and writers of data files: DORY golden activations, ToF CSV logs, images.
+file(GLOB WREN_FORMATS_SRC CONFIGURE_DEPENDS src/*.cpp)
+if(WREN_FORMATS_SRC)
+  add_library(wren_formats ${WREN_FORMATS_SRC})
+  target_include_directories(wren_formats PUBLIC include)
+  target_link_libraries(wren_formats PUBLIC wren_base PRIVATE wren_warnings ${OpenCV_LIBS})
+  target_include_directories(wren_formats SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+else()
+  add_library(wren_formats INTERFACE)
+endif()

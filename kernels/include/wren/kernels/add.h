@@ -1,0 +1,41 @@
+// Residual addition of two activations of the same shape, covering both
+// dialects with one formula (Quantlab's DORY adder, NEMO's a/b/c form):
+//
+//   r_i = in_i.enabled ? (x_i * in_i.mul + in_i.add) >> in_i.shift : x_i     (i = 1, 2)
+//   s   = r_1 + r_2
+//   s   = out.enabled ? (s * out.mul + out.add) >> out.shift : s
+//   y   = clamp(s, lo, hi)
+//
+// in 64-bit integers, `>>` being floor division by a power of two. NEMO's
+// floor((x1*a + x2*b) / c) with c = 2^k is in_i = {a_i, 0, 0}, out = {1, 0, k}.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "wren/kernels/types.h"
+
+namespace wren::kernels {
+
+struct AddRequant {
+  bool enabled = false;
+  int64_t mul = 1;
+  int64_t add = 0;
+  int shift = 0;
+};
+
+struct AddParams {
+  int pixels = 0;  // out_h * out_w
+  int c = 0;
+  DType in1_type = DType::u8, in2_type = DType::u8, out_type = DType::u8;  // 8-bit types
+  AddRequant in1{}, in2{}, out{};
+  int32_t lo = 0, hi = 255;
+};
+
+std::string validate_add(const AddParams& p);
+
+void add_ref(const AddParams& p, const void* in1, const void* in2, void* out);
+// Split over output pixels.
+void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2, void* out);
+
+}  // namespace wren::kernels

@@ -1,0 +1,21 @@
+// Named, pure predicates that choose a kernel variant for a layer. The
+// compiler calls select_conv2d() and records the result in the plan.
+#pragma once
+
+#include <vector>
+
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/kernel_id.h"
+
+namespace wren::kernels {
+
+bool is_pointwise(const Conv2dParams& p);  // 1x1, groups 1, no padding
+bool is_depthwise(const Conv2dParams& p);  // groups == in_c == out_c
+// More output channels than rows to share among `cores`: split channels.
+bool prefers_channel_split(const Conv2dParams& p, int cores);
+
+// Variants able to run `p`, best guess first (the tiler may cost each).
+std::vector<KernelId> conv2d_candidates(const Conv2dParams& p, int cores);
+KernelId select_conv2d(const Conv2dParams& p, int cores);
+
+}  // namespace wren::kernels

@@ -1,0 +1,12 @@
+# One test executable per area; each area's folder has its own CMakeLists.
+include(GoogleTest)
+function(wren_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main wren_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "WREN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+foreach(area base kernels cluster runtime ir frontend backend perception formats cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

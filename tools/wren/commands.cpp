@@ -1,0 +1,11 @@
+#include "commands.h"
+
+namespace wren::cli {
+
+// One line per subcommand file (cmd_*.cpp), in the order `wren --help` lists them.
+
+void register_commands(CLI::App& app) {
+  (void)app;
+}
+
+}  // namespace wren::cli

@@ -1,0 +1,13 @@
+// Subcommands of `wren`. Each add_*_command() registers one subcommand whose
+// callback does the work; it returns normally for exit code 0 and reports
+// any failure by throwing wren::Error, which main() turns into one line on
+// stderr and the error's exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace wren::cli {
+
+void register_commands(CLI::App& app);
+
+}  // namespace wren::cli
