@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "wren/base/atomic_file.h"
+#include "wren/base/data_path.h"
+#include "wren/base/error.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  auto dir = fs::temp_directory_path() / ("wren_base_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(Error, CarriesCodeAndFormattedMessage) {
+  try {
+    wren::fail(wren::ErrorCode::does_not_fit, "layer {} needs {} bytes", "conv1", 70000);
+    FAIL() << "fail() returned";
+  } catch (const wren::Error& e) {
+    EXPECT_EQ(e.code(), wren::ErrorCode::does_not_fit);
+    EXPECT_EQ(e.exit_code(), 6);
+    EXPECT_STREQ(e.what(), "layer conv1 needs 70000 bytes");
+  }
+}
+
+TEST(Error, ExitCodesAreDistinctAndNamed) {
+  const wren::ErrorCode codes[] = {
+      wren::ErrorCode::internal,     wren::ErrorCode::usage,        wren::ErrorCode::io,
+      wren::ErrorCode::invalid_model, wren::ErrorCode::invalid_data, wren::ErrorCode::does_not_fit,
+      wren::ErrorCode::invalid_plan, wren::ErrorCode::mismatch,     wren::ErrorCode::invalid_config};
+  for (std::size_t i = 0; i < std::size(codes); ++i) {
+    EXPECT_NE(static_cast<int>(codes[i]), 0);
+    EXPECT_STRNE(wren::error_code_name(codes[i]), "unknown");
+    for (std::size_t j = i + 1; j < std::size(codes); ++j) EXPECT_NE(codes[i], codes[j]);
+  }
+}
+
+TEST(DataPath, EnvironmentVariableComesFirst) {
+  auto dir = fresh_dir("env");
+  fs::create_directories(dir / "models" / "x");
+  ::setenv("WREN_DATA_DIR", dir.c_str(), 1);
+  EXPECT_EQ(wren::data_search_path().front(), dir);
+  EXPECT_EQ(wren::find_data("models/x"), (dir / "models" / "x").lexically_normal());
+  ::unsetenv("WREN_DATA_DIR");
+  fs::remove_all(dir);
+}
+
+TEST(DataPath, MissingDataNamesWhatWasSearched) {
+  try {
+    wren::find_data("models/does-not-exist-anywhere");
+    FAIL() << "found a file that does not exist";
+  } catch (const wren::Error& e) {
+    EXPECT_EQ(e.code(), wren::ErrorCode::io);
+    EXPECT_NE(std::string(e.what()).find("does-not-exist-anywhere"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("WREN_DATA_DIR"), std::string::npos);
+  }
+}
+
+TEST(AtomicFile, CommitRenamesIntoPlace) {
+  auto dir = fresh_dir("commit");
+  const auto target = dir / "out.txt";
+  {
+    wren::AtomicFile f(target);
+    f.stream() << "hello";
+    EXPECT_FALSE(fs::exists(target));
+    f.commit();
+  }
+  EXPECT_EQ(read_all(target), "hello");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  fs::remove_all(dir);
+}
+
+TEST(AtomicFile, UncommittedWriteLeavesOldContentAndNoTemporary) {
+  auto dir = fresh_dir("abort");
+  const auto target = dir / "out.txt";
+  wren::write_file_atomic(target, std::string_view("old"));
+  {
+    wren::AtomicFile f(target);
+    f.stream() << "half-written";
+  }  // destroyed without commit, as when an exception unwinds
+  EXPECT_EQ(read_all(target), "old");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  fs::remove_all(dir);
+}
+
+TEST(AtomicFile, UnwritableDirectoryIsAnIoError) {
+  try {
+    wren::write_file_atomic("/nonexistent-dir-for-wren/out.txt", std::string_view("x"));
+    FAIL();
+  } catch (const wren::Error& e) {
+    EXPECT_EQ(e.code(), wren::ErrorCode::io);
+  }
+}
+
+}  // namespace
