@@ -1,0 +1,58 @@
+// Private helpers shared by the kernel implementations: input-type dispatch,
+// wrapping int32 addition of partial sums, and the output store that every
+// kernel (reference and optimised) uses so their epilogues cannot diverge.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include "wren/kernels/requant.h"
+#include "wren/kernels/types.h"
+
+namespace wren::kernels::detail {
+
+// Calls fn.template operator()<T>() with T = uint8_t or int8_t.
+template <class Fn>
+void with_input_type(DType t, Fn&& fn) {
+  if (t == DType::i8) {
+    fn.template operator()<int8_t>();
+  } else {
+    fn.template operator()<uint8_t>();
+  }
+}
+
+// acc_in + sum modulo 2^32: partial sums supplied by the caller can never
+// make the addition undefined behaviour.
+constexpr int32_t wrap_add(int32_t a, int32_t b) {
+  return static_cast<int32_t>(static_cast<uint32_t>(a) + static_cast<uint32_t>(b));
+}
+
+constexpr int32_t saturate(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// Writes one accumulator as out_type: raw for i32, else requantized and then
+// saturated to the storage type (clamp bounds wider than the type cannot wrap).
+struct OutputStore {
+  DType type;
+  RequantView rq;
+  void* out;
+
+  void operator()(std::size_t index, int32_t acc, int channel) const {
+    if (type == DType::i32) {
+      static_cast<int32_t*>(out)[index] = acc;
+      return;
+    }
+    const int32_t v = rq.apply(acc, channel);
+    if (type == DType::u8) {
+      static_cast<uint8_t*>(out)[index] = static_cast<uint8_t>(saturate(v, 0, 255));
+    } else {
+      static_cast<int8_t*>(out)[index] = static_cast<int8_t>(saturate(v, -128, 127));
+    }
+  }
+};
+
+// Largest |x * w| of one product for an input type and int8 weights.
+constexpr int64_t max_abs_product(DType in_type) { return in_type == DType::u8 ? 255 * 128 : 128 * 128; }
+
+constexpr int64_t kInt32Max = std::numeric_limits<int32_t>::max();
+
+}  // namespace wren::kernels::detail

@@ -1,0 +1,71 @@
+// Max pooling: the reference over the whole map and the row-split variant.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+#include "kernel_common.h"
+#include "wren/kernels/parallel_split.h"
+#include "wren/kernels/pool.h"
+
+namespace wren::kernels {
+namespace {
+
+template <class T>
+void maxpool_ref_typed(const Pool2dParams& p, const T* in, T* out) {
+  for (int oy = 0; oy < p.out_h; ++oy) {
+    for (int ox = 0; ox < p.out_w; ++ox) {
+      for (int c = 0; c < p.c; ++c) {
+        int32_t best = INT32_MIN;
+        for (int ky = 0; ky < p.k_h; ++ky) {
+          for (int kx = 0; kx < p.k_w; ++kx) {
+            const int iy = oy * p.stride_h + ky - p.pad_top;
+            const int ix = ox * p.stride_w + kx - p.pad_left;
+            if (iy < 0 || iy >= p.in_h || ix < 0 || ix >= p.in_w) continue;
+            best = std::max<int32_t>(best, in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.c + c]);
+          }
+        }
+        out[(static_cast<std::size_t>(oy) * p.out_w + ox) * p.c + c] = static_cast<T>(best);
+      }
+    }
+  }
+}
+
+// Rows [rows.begin, rows.end): the window is clipped once per pixel and the
+// channel loop is innermost, contiguous in both input and output.
+template <class T>
+void maxpool_rows(const Pool2dParams& p, Range rows, const T* in, T* out) {
+  for (int oy = rows.begin; oy < rows.end; ++oy) {
+    const int y0 = std::max(oy * p.stride_h - p.pad_top, 0);
+    const int y1 = std::min(oy * p.stride_h - p.pad_top + p.k_h, p.in_h);
+    for (int ox = 0; ox < p.out_w; ++ox) {
+      const int x0 = std::max(ox * p.stride_w - p.pad_left, 0);
+      const int x1 = std::min(ox * p.stride_w - p.pad_left + p.k_w, p.in_w);
+      T* o = out + (static_cast<std::size_t>(oy) * p.out_w + ox) * p.c;
+      const T* first = in + (static_cast<std::size_t>(y0) * p.in_w + x0) * p.c;
+      std::copy(first, first + p.c, o);
+      for (int iy = y0; iy < y1; ++iy) {
+        for (int ix = x0; ix < x1; ++ix) {
+          const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix) * p.c;
+          for (int c = 0; c < p.c; ++c) o[c] = std::max(o[c], src[c]);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void maxpool_ref(const Pool2dParams& p, const void* in, void* out) {
+  detail::with_input_type(p.in_type, [&]<class T>() {
+    maxpool_ref_typed<T>(p, static_cast<const T*>(in), static_cast<T*>(out));
+  });
+}
+
+void maxpool_ho(const KernelCtx& ctx, const Pool2dParams& p, const void* in, void* out) {
+  const Range rows = split_range(p.out_h, ctx.core_id, ctx.num_cores);
+  detail::with_input_type(p.in_type, [&]<class T>() {
+    maxpool_rows<T>(p, rows, static_cast<const T*>(in), static_cast<T*>(out));
+  });
+}
+
+}  // namespace wren::kernels

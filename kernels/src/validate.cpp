@@ -1,0 +1,157 @@
+// Geometry checks for every kernel: a parameter set that passes is safe to
+// run (no out-of-bounds access, no int32/int64 overflow of the accumulators).
+#include <cstdint>
+#include <string>
+
+#include "kernel_common.h"
+#include "wren/kernels/add.h"
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/linear.h"
+#include "wren/kernels/pool.h"
+
+namespace wren::kernels {
+namespace {
+
+using std::to_string;
+
+bool is_8bit(DType t) { return t == DType::u8 || t == DType::i8; }
+
+// Buffers are indexed with int64 arithmetic, but sizes stay below 2^31 elements.
+constexpr int64_t kMaxElements = int64_t{1} << 31;
+
+std::string check_positive(const char* what, int v) {
+  return v > 0 ? std::string{} : std::string(what) + " must be positive, got " + to_string(v);
+}
+
+// The last window must start inside the padded input and end inside it too.
+std::string check_axis(const char* axis, int in, int out, int k, int stride, int pad_a, int pad_b) {
+  const int64_t needed = int64_t{out - 1} * stride + k;
+  const int64_t padded = int64_t{in} + pad_a + pad_b;
+  if (needed > padded) {
+    return std::string(axis) + ": " + to_string(out) + " outputs with kernel " + to_string(k) +
+           " stride " + to_string(stride) + " need " + to_string(needed) + " padded inputs, have " +
+           to_string(padded);
+  }
+  return {};
+}
+
+template <class... S>
+std::string first_error(const S&... errors) {
+  std::string result;
+  ((result.empty() && !errors.empty() ? (void)(result = errors) : (void)0), ...);
+  return result;
+}
+
+std::string check_window_common(int in_h, int in_w, int out_h, int out_w, int k_h, int k_w,
+                                int stride_h, int stride_w, int pt, int pl, int pb, int pr) {
+  if (auto e = first_error(check_positive("in_h", in_h), check_positive("in_w", in_w),
+                           check_positive("out_h", out_h), check_positive("out_w", out_w),
+                           check_positive("k_h", k_h), check_positive("k_w", k_w),
+                           check_positive("stride_h", stride_h), check_positive("stride_w", stride_w));
+      !e.empty()) {
+    return e;
+  }
+  if (pt < 0 || pl < 0 || pb < 0 || pr < 0) return "padding must be non-negative";
+  return first_error(check_axis("height", in_h, out_h, k_h, stride_h, pt, pb),
+                     check_axis("width", in_w, out_w, k_w, stride_w, pl, pr));
+}
+
+}  // namespace
+
+std::string validate_conv2d(const Conv2dParams& p) {
+  if (auto e = first_error(check_positive("in_c", p.in_c), check_positive("out_c", p.out_c),
+                           check_positive("groups", p.groups));
+      !e.empty()) {
+    return "conv2d " + e;
+  }
+  if (auto e = check_window_common(p.in_h, p.in_w, p.out_h, p.out_w, p.k_h, p.k_w, p.stride_h,
+                                   p.stride_w, p.pad_top, p.pad_left, p.pad_bottom, p.pad_right);
+      !e.empty()) {
+    return "conv2d " + e;
+  }
+  if (p.in_c % p.groups != 0 || p.out_c % p.groups != 0) {
+    return "conv2d groups " + to_string(p.groups) + " must divide in_c " + to_string(p.in_c) +
+           " and out_c " + to_string(p.out_c);
+  }
+  if (!is_8bit(p.in_type)) return std::string("conv2d input type must be u8 or i8, got ") + dtype_name(p.in_type);
+  const int64_t window = int64_t{p.k_h} * p.k_w * p.in_c_per_group();
+  if (window * detail::max_abs_product(p.in_type) > detail::kInt32Max) {
+    return "conv2d window of " + to_string(window) + " products can overflow the int32 accumulator";
+  }
+  const int64_t in_elems = int64_t{p.in_h} * p.in_w * p.in_c;
+  const int64_t out_elems = int64_t{p.out_h} * p.out_w * p.out_c;
+  if (in_elems >= kMaxElements || out_elems >= kMaxElements || window * p.out_c >= kMaxElements) {
+    return "conv2d tensors exceed 2^31 elements";
+  }
+  return {};
+}
+
+std::string validate_pool2d(const Pool2dParams& p) {
+  if (auto e = check_positive("c", p.c); !e.empty()) return "pool2d " + e;
+  if (auto e = check_window_common(p.in_h, p.in_w, p.out_h, p.out_w, p.k_h, p.k_w, p.stride_h,
+                                   p.stride_w, p.pad_top, p.pad_left, p.pad_bottom, p.pad_right);
+      !e.empty()) {
+    return "pool2d " + e;
+  }
+  // Every window must overlap the input, else a max pool has no element.
+  if (p.pad_top >= p.k_h || p.pad_bottom >= p.k_h || p.pad_left >= p.k_w || p.pad_right >= p.k_w) {
+    return "pool2d padding must be smaller than the kernel";
+  }
+  if (!is_8bit(p.in_type) || !is_8bit(p.out_type)) return "pool2d types must be u8 or i8";
+  if (int64_t{p.in_h} * p.in_w * p.c >= kMaxElements || int64_t{p.out_h} * p.out_w * p.c >= kMaxElements) {
+    return "pool2d tensors exceed 2^31 elements";
+  }
+  return {};
+}
+
+namespace {
+
+// Largest |value| of (x * mul + add) >> shift over |x| <= x_max, or -1 when
+// a stage could leave int64 or the shift is out of range.
+__int128 stage_bound(const AddRequant& rq, __int128 x_max) {
+  constexpr __int128 kLimit = __int128{1} << 62;
+  if (!rq.enabled) return x_max;
+  if (rq.shift < 0 || rq.shift > 62) return -1;
+  const __int128 mul = rq.mul < 0 ? -__int128{rq.mul} : __int128{rq.mul};
+  const __int128 add = rq.add < 0 ? -__int128{rq.add} : __int128{rq.add};
+  if (mul >= kLimit || add >= kLimit) return -1;
+  const __int128 v = x_max * mul + add;
+  if (v >= kLimit) return -1;
+  return (v >> rq.shift) + 1;  // +1: floor of a negative value rounds away from zero
+}
+
+}  // namespace
+
+std::string validate_add(const AddParams& p) {
+  if (auto e = first_error(check_positive("pixels", p.pixels), check_positive("c", p.c)); !e.empty()) {
+    return "add " + e;
+  }
+  if (!is_8bit(p.in1_type) || !is_8bit(p.in2_type) || !is_8bit(p.out_type)) {
+    return "add types must be u8 or i8";
+  }
+  if (p.lo > p.hi) return "add clamp lo > hi";
+  if (int64_t{p.pixels} * p.c >= kMaxElements) return "add tensors exceed 2^31 elements";
+  const __int128 r1 = stage_bound(p.in1, p.in1_type == DType::u8 ? 255 : 128);
+  const __int128 r2 = stage_bound(p.in2, p.in2_type == DType::u8 ? 255 : 128);
+  if (r1 < 0 || r2 < 0) return "add input requantization can overflow int64 or has a shift outside [0, 62]";
+  if (stage_bound(p.out, r1 + r2) < 0) {
+    return "add output requantization can overflow int64 or has a shift outside [0, 62]";
+  }
+  return {};
+}
+
+std::string validate_linear(const LinearParams& p) {
+  if (auto e = first_error(check_positive("in_features", p.in_features),
+                           check_positive("out_features", p.out_features));
+      !e.empty()) {
+    return "linear " + e;
+  }
+  if (!is_8bit(p.in_type)) return std::string("linear input type must be u8 or i8, got ") + dtype_name(p.in_type);
+  if (int64_t{p.in_features} * detail::max_abs_product(p.in_type) > detail::kInt32Max) {
+    return "linear with " + to_string(p.in_features) + " inputs can overflow the int32 accumulator";
+  }
+  if (int64_t{p.in_features} * p.out_features >= kMaxElements) return "linear weights exceed 2^31 elements";
+  return {};
+}
+
+}  // namespace wren::kernels
