@@ -1,0 +1,101 @@
+// The emulated GAP8 cluster: a persistent team of N cores (1..8) with
+// fork/join and barrier, modelled on pi_cl_team_fork.
+//
+//   ClusterTeam team(8, 2);          // 8 emulated cores, at most 2 run at once
+//   team.fork([&](int core_id) {     // runs once per core id 0..7, then joins
+//     produce(core_id);
+//     team.barrier();                // all 8 cores meet here
+//     consume(core_id);
+//   });
+//
+// Contract:
+// - Each emulated core is its own host thread, started once and reused by
+//   every fork. `host_threads` (1..N, clamped to N) bounds how many cores
+//   execute at the same time: a core holds one of `host_threads` permits
+//   while it runs and gives it back while it waits in barrier(), so barriers
+//   work for any host_threads. Results must not depend on it; only speed does.
+// - All waiting blocks on mutexes and condition variables; nothing spins (the
+//   host has 2 cores shared with the DMA thread and with other work).
+// - barrier() may only be called from inside a forked function and must be
+//   reached by all N cores the same number of times (as on the hardware).
+// - An exception thrown by a forked function is captured; cores waiting in a
+//   barrier of that fork are released (their barrier() throws an internal
+//   abort that the team swallows), and fork() rethrows the exception of the
+//   lowest failing core id on the calling thread. The team stays usable.
+// - fork() is not reentrant: calling it from a forked function is an
+//   ErrorCode::internal error. Concurrent fork() calls from several outside
+//   threads are serialised.
+// - The destructor joins all core threads; it must not run during a fork().
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "wren/runtime/core_function.h"
+
+namespace wren::runtime {
+
+class ClusterTeam {
+ public:
+  static constexpr int kMaxCores = 8;
+
+  // num_cores in 1..8; host_threads >= 1 (clamped to num_cores), or 0 for
+  // min(num_cores, host hardware threads). Bad values: ErrorCode::invalid_config.
+  explicit ClusterTeam(int num_cores = kMaxCores, int host_threads = 0);
+  ~ClusterTeam();
+  ClusterTeam(const ClusterTeam&) = delete;
+  ClusterTeam& operator=(const ClusterTeam&) = delete;
+
+  int num_cores() const { return num_cores_; }
+  int host_threads() const { return host_threads_; }
+  // Forks completed so far (with or without an exception).
+  uint64_t fork_count() const;
+
+  // Runs fn(core_id) once for every core id in [0, num_cores) and returns when
+  // all have finished.
+  void fork(CoreFunction fn);
+
+  // All num_cores cores of the current fork meet here.
+  void barrier();
+
+ private:
+  void core_main(int core_id);
+  bool on_core_thread() const;
+  void acquire_permit(std::unique_lock<std::mutex>& sync_lock);
+  void release_permit_locked();
+  void abort_barriers();
+
+  const int num_cores_;
+  const int host_threads_;
+
+  std::mutex caller_mutex_;  // serialises fork() callers
+
+  // Fork/join state.
+  mutable std::mutex fork_mutex_;
+  std::condition_variable fork_cv_;  // cores wait for a new generation
+  std::condition_variable join_cv_;  // fork() waits for remaining_ == 0
+  const CoreFunction* job_ = nullptr;
+  uint64_t generation_ = 0;
+  int remaining_ = 0;
+  bool stopping_ = false;
+  std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
+
+  // Permits and barrier state share one mutex: a core gives back its permit
+  // and starts waiting in the barrier atomically.
+  std::mutex sync_mutex_;
+  std::condition_variable permit_cv_;
+  std::condition_variable barrier_cv_;
+  int permits_ = 0;
+  int arrived_ = 0;
+  uint64_t barrier_generation_ = 0;
+  bool aborted_ = false;
+
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace wren::runtime

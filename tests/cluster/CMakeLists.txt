@@ -1,0 +1,2 @@
+wren_add_test(wren_cluster_tests cluster_team_test.cpp parallel_for_test.cpp)
+target_link_libraries(wren_cluster_tests PRIVATE wren_runtime)
