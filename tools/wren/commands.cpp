@@ -5,7 +5,7 @@ namespace wren::cli {
 // One line per subcommand file (cmd_*.cpp), in the order `wren --help` lists them.
 
 void register_commands(CLI::App& app) {
-  (void)app;
+  add_perceive_command(app);
 }
 
 }  // namespace wren::cli

@@ -9,5 +9,6 @@
 namespace wren::cli {
 
 void register_commands(CLI::App& app);
+void add_perceive_command(CLI::App& app);
 
 }  // namespace wren::cli

@@ -1,0 +1,72 @@
+// Model manifests (models/*.toml): which model file, its dialect, how to
+// decode its outputs, the camera crop, and every perception parameter. A key
+// that is absent takes the default of the perception structs; an unknown key
+// or section is an error naming it. Layout (all sections but [model] optional):
+//
+//   [model]            file = "models/nemo-dronet/model_int.onnx"  # data root
+//                      dialect = "nemo"          # nemo | quantlab | float
+//   [input]            camera_width, camera_height, crop_top, crop_left,
+//                      width, height, normalisation = "none" | "unit"
+//                      (unit: pixel / 255, for float models)
+//   [outputs]          quantum (required for nemo / quantlab), steering_index,
+//                      collision_index, collision_sigmoid
+//   [perception]       mode = "fused" | "global" | "local"
+//   [local_perception] sigma, max_range_mm, invalid_zones, tie_break
+//   [fusion]           eta, table = "fusion/default.toml"  # beside the manifest
+//   [control]          target_speed_mps, max_yaw_rate_dps, target_height_m,
+//                      react_mm, slow_mm, stop_mm,
+//                      level_far, level_react, level_slow, level_stop
+//   [filter]           low_pass, alpha_forward, alpha_yaw,
+//                      emergency_brake, brake_collision
+//
+// Fusion tables (models/fusion/*.toml): one section per θ_CNN class, one
+// inline table per x_dmax class; yaw in units of θ̇_t, one of ±1, ±0.5, 0:
+//   [left]
+//   left = { agreement = 1, yaw = 1.0 }
+//   straight = { agreement = 1, yaw = 0.5 }
+//   right = { agreement = 0, yaw = -1.0 }
+//   [straight] ...   [right] ...
+// All nine cells are required.
+//
+// Errors: Error(io) for unreadable files, Error(invalid_config) naming the
+// file and the key or cell for everything else.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "wren/perception/perceive.h"
+
+namespace wren::formats {
+
+enum class ModelDialect : uint8_t { nemo, quantlab, float_onnx };
+enum class InputNormalisation : uint8_t { none, unit };
+
+std::string_view dialect_name(ModelDialect dialect);  // "nemo", "quantlab", "float"
+std::string_view normalisation_name(InputNormalisation normalisation);  // "none", "unit"
+
+struct ModelManifest {
+  std::filesystem::path source;  // the manifest file itself
+  std::string model_file;        // relative to the data root (wren::find_data)
+  ModelDialect dialect = ModelDialect::nemo;
+  InputNormalisation normalisation = InputNormalisation::none;
+  // Absent for float models: the compiler derives it from calibration. When
+  // present it is also perception.decode.quantum.
+  std::optional<float> output_quantum;
+  std::filesystem::path fusion_table_file;  // resolved; empty = built-in default
+  perception::PerceptionParams perception;  // validated
+};
+
+ModelManifest load_manifest(const std::filesystem::path& path);
+// `origin` is the manifest's path: it names errors and anchors [fusion] table.
+ModelManifest parse_manifest(std::string_view text, const std::filesystem::path& origin);
+
+// The model file's location in the data search path (Error(io) when absent).
+std::filesystem::path resolve_model_file(const ModelManifest& manifest);
+
+perception::FusionTable load_fusion_table(const std::filesystem::path& path);
+perception::FusionTable parse_fusion_table(std::string_view text, std::string_view origin);
+
+}  // namespace wren::formats

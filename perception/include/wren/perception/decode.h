@@ -1,0 +1,32 @@
+// PULP-Dronet decoding node: the network's last fully connected layer gives
+// int32 values whose real value is int × quantum (the quantum is not in the
+// ONNX; it comes from the model manifest: 0.0006 in the v3 flight firmware).
+// Steering is clamped to [-1, 1]; the collision head is a logit turned into a
+// probability by a sigmoid. Same arithmetic as PULP-Dronet's flight code
+// (float32: float(int) * quantum, then 1 / (1 + expf(-x))).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+namespace wren::perception {
+
+struct DecodeParams {
+  float quantum = 0.0006f;        // real value of one output LSB
+  int32_t steering_index = 0;     // position of the steering head in the outputs
+  int32_t collision_index = 1;    // position of the collision head
+  bool collision_sigmoid = true;  // false when the graph already applied it
+};
+
+struct CnnOutputs {
+  float steering = 0.0f;   // θ_CNN in [-1, 1], positive = turn left
+  float collision = 0.0f;  // p_col in [0, 1]
+};
+
+// Throws Error(invalid_config) for a non-positive quantum or bad indices.
+void validate_decode(const DecodeParams& params);
+
+// Throws Error(invalid_data) when `raw` is too short for the head indices.
+CnnOutputs decode_outputs(std::span<const int32_t> raw, const DecodeParams& params);
+
+}  // namespace wren::perception

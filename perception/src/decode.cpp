@@ -1,0 +1,37 @@
+#include "wren/perception/decode.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "wren/base/error.h"
+
+namespace wren::perception {
+
+void validate_decode(const DecodeParams& p) {
+  if (!std::isfinite(p.quantum) || p.quantum <= 0.0f) {
+    fail(ErrorCode::invalid_config, "decode: output quantum must be a positive number, got {}",
+         p.quantum);
+  }
+  if (p.steering_index < 0 || p.collision_index < 0 || p.steering_index == p.collision_index) {
+    fail(ErrorCode::invalid_config,
+         "decode: head indices must be distinct and non-negative (steering {}, collision {})",
+         p.steering_index, p.collision_index);
+  }
+}
+
+CnnOutputs decode_outputs(std::span<const int32_t> raw, const DecodeParams& p) {
+  const auto needed = static_cast<size_t>(std::max(p.steering_index, p.collision_index)) + 1;
+  if (raw.size() < needed) {
+    fail(ErrorCode::invalid_data, "decode: expected at least {} CNN outputs, got {}", needed,
+         raw.size());
+  }
+  CnnOutputs out;
+  const float steering = static_cast<float>(raw[static_cast<size_t>(p.steering_index)]) * p.quantum;
+  out.steering = std::clamp(steering, -1.0f, 1.0f);
+  const float collision =
+      static_cast<float>(raw[static_cast<size_t>(p.collision_index)]) * p.quantum;
+  out.collision = p.collision_sigmoid ? 1.0f / (1.0f + std::exp(-collision)) : collision;
+  return out;
+}
+
+}  // namespace wren::perception
