@@ -1,0 +1,103 @@
+// General convolution through im2col: each output pixel's receptive field
+// (one group's input channels) is copied into the core's scratch as a
+// column of K = k_h * k_w * in_c / groups values, zeros where the window
+// crosses the padding, then multiplied by the weights in 4x2 blocks.
+#include <algorithm>
+#include <cassert>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "conv2d_blocked.h"
+#include "wren/kernels/conv2d.h"
+
+namespace wren::kernels {
+namespace {
+
+// Two column slots in the core's scratch; a slot is rebuilt only when the
+// (pixel, group) it holds changes.
+template <class T>
+class Im2colColumns {
+ public:
+  Im2colColumns(const Conv2dParams& p, const T* in, std::span<std::byte> scratch)
+      : p_(p), in_(in), k_len_(p.k_h * p.k_w * p.in_c_per_group()),
+        slots_{reinterpret_cast<T*>(scratch.data()), reinterpret_cast<T*>(scratch.data()) + k_len_} {
+    assert(scratch.size() >= conv2d_im2col_scratch_bytes(p));
+  }
+
+  const T* operator()(int pixel, int g, int slot) {
+    T* col = slots_[slot];
+    if (held_pixel_[slot] == pixel && held_group_[slot] == g) return col;
+    held_pixel_[slot] = pixel;
+    held_group_[slot] = g;
+    const int oy = pixel / p_.out_w;
+    const int ox = pixel % p_.out_w;
+    const int in_cg = p_.in_c_per_group();
+    const int y0 = oy * p_.stride_h - p_.pad_top;
+    const int x0 = ox * p_.stride_w - p_.pad_left;
+    // Valid kernel columns [kx_lo, kx_hi): the rest of each row is padding.
+    const int kx_lo = std::clamp(-x0, 0, p_.k_w);
+    const int kx_hi = std::clamp(p_.in_w - x0, kx_lo, p_.k_w);
+    const std::size_t row_len = static_cast<std::size_t>(p_.k_w) * in_cg;
+    for (int ky = 0; ky < p_.k_h; ++ky) {
+      T* dst = col + ky * row_len;
+      const int iy = y0 + ky;
+      if (iy < 0 || iy >= p_.in_h) {
+        std::fill(dst, dst + row_len, T{0});
+        continue;
+      }
+      std::fill(dst, dst + static_cast<std::size_t>(kx_lo) * in_cg, T{0});
+      std::fill(dst + static_cast<std::size_t>(kx_hi) * in_cg, dst + row_len, T{0});
+      if (kx_hi == kx_lo) continue;
+      const T* src = in_ + (static_cast<std::size_t>(iy) * p_.in_w + x0 + kx_lo) * p_.in_c +
+                     static_cast<std::size_t>(g) * in_cg;
+      if (p_.groups == 1) {
+        // Consecutive pixels of one group-less row are contiguous in HWC.
+        std::memcpy(dst + static_cast<std::size_t>(kx_lo) * in_cg, src,
+                    static_cast<std::size_t>(kx_hi - kx_lo) * in_cg * sizeof(T));
+      } else {
+        for (int kx = kx_lo; kx < kx_hi; ++kx) {
+          std::memcpy(dst + static_cast<std::size_t>(kx) * in_cg, src, in_cg * sizeof(T));
+          src += p_.in_c;
+        }
+      }
+    }
+    return col;
+  }
+
+ private:
+  const Conv2dParams& p_;
+  const T* in_;
+  int k_len_;
+  T* slots_[2];
+  int held_pixel_[2] = {-1, -1};
+  int held_group_[2] = {-1, -1};
+};
+
+template <class T>
+void run_im2col(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d, Range pixels,
+                Range channels) {
+  Im2colColumns<T> columns(p, static_cast<const T*>(d.in), ctx.scratch);
+  detail::conv2d_blocked<T>(p, d, pixels, channels, columns);
+}
+
+}  // namespace
+
+std::size_t conv2d_im2col_scratch_bytes(const Conv2dParams& p) {
+  // Two columns of 8-bit values, as on the target (no widening).
+  return 2 * static_cast<std::size_t>(p.k_h) * p.k_w * p.in_c_per_group();
+}
+
+void conv2d_im2col_ho(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d) {
+  const Range rows = split_range(p.out_h, ctx.core_id, ctx.num_cores);
+  const Range pixels{rows.begin * p.out_w, rows.end * p.out_w};
+  detail::with_input_type(p.in_type, [&]<class T>() { run_im2col<T>(ctx, p, d, pixels, {0, p.out_c}); });
+}
+
+void conv2d_im2col_co(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d) {
+  const Range channels = split_range(p.out_c, ctx.core_id, ctx.num_cores);
+  detail::with_input_type(p.in_type,
+                          [&]<class T>() { run_im2col<T>(ctx, p, d, {0, p.out_h * p.out_w}, channels); });
+}
+
+}  // namespace wren::kernels

@@ -1,0 +1,9 @@
+wren_add_test(wren_kernels_tests
+  conv2d_test.cpp
+  pool_test.cpp
+  add_test.cpp
+  linear_test.cpp
+  requant_test.cpp
+  select_test.cpp
+  validate_test.cpp)
+target_link_libraries(wren_kernels_tests PRIVATE wren_kernels Threads::Threads)
