@@ -105,6 +105,21 @@ TEST(Conv2dRef, SignedInputRequantizedWithFloor) {
   EXPECT_EQ(out, -5);  // floor((-21 + 1) / 4)
 }
 
+TEST(Conv2dRef, ClampWiderThanTheTypeSaturatesTheStore) {
+  Conv2dParams p = simple(1, 3, 1, 1, 1);
+  p.out_type = DType::u8;
+  const std::vector<uint8_t> in{150, 0, 3};
+  const std::vector<int8_t> w{2};
+  const Requant rq = Requant::from_quantlab({1}, {-5}, 0, -1000, 1000);
+  std::vector<uint8_t> out(3);
+  conv2d_ref(p, {in.data(), w.data(), nullptr, rq.view(), out.data()});
+  EXPECT_EQ(out, (std::vector<uint8_t>{255, 0, 1}));  // 295 -> 255, -5 -> 0, 1
+  p.out_type = DType::i8;
+  std::vector<int8_t> out_i8(3);
+  conv2d_ref(p, {in.data(), w.data(), nullptr, rq.view(), out_i8.data()});
+  EXPECT_EQ(out_i8, (std::vector<int8_t>{127, -5, 1}));
+}
+
 TEST(Conv2dRef, AccumulatorWrapsInsteadOfOverflowing) {
   const Conv2dParams p = simple(1, 1, 1, 1, 1);
   const std::vector<uint8_t> in{1};
