@@ -25,7 +25,8 @@ ClusterTeam::ClusterTeam(int num_cores, int host_threads)
     : num_cores_(num_cores),
       host_threads_(num_cores >= 1 && num_cores <= kMaxCores && host_threads >= 0
                         ? effective_host_threads(num_cores, host_threads)
-                        : 0) {
+                        : 0),
+      limit_threads_(host_threads_ < num_cores_) {
   if (num_cores < 1 || num_cores > kMaxCores) {
     fail(ErrorCode::invalid_config, "cluster: {} cores requested, expected 1..{}", num_cores,
          kMaxCores);
@@ -42,114 +43,151 @@ ClusterTeam::ClusterTeam(int num_cores, int host_threads)
 }
 
 ClusterTeam::~ClusterTeam() {
-  {
-    std::lock_guard lock(fork_mutex_);
-    stopping_ = true;
+  for (int core = 0; core < num_cores_; ++core) {
+    CoreSlot& slot = slots_[static_cast<size_t>(core)];
+    {
+      std::lock_guard lock(slot.mutex);
+      slot.stopping = true;
+    }
+    slot.cv.notify_one();
   }
-  fork_cv_.notify_all();
   for (auto& thread : threads_) thread.join();
 }
 
 uint64_t ClusterTeam::fork_count() const {
-  std::lock_guard lock(fork_mutex_);
-  return generation_;
+  return forks_.load();
 }
 
-bool ClusterTeam::on_core_thread() const {
+int ClusterTeam::core_of_this_thread() const {
   const auto self = std::this_thread::get_id();
-  return std::any_of(threads_.begin(), threads_.end(),
-                     [&](const std::thread& t) { return t.get_id() == self; });
+  for (size_t core = 0; core < threads_.size(); ++core) {
+    if (threads_[core].get_id() == self) return static_cast<int>(core);
+  }
+  return -1;
 }
 
 void ClusterTeam::fork(CoreFunction fn) {
-  if (on_core_thread()) fail(ErrorCode::internal, "cluster: fork() called from a forked function");
-  std::lock_guard serial(caller_mutex_);
-  {
-    std::lock_guard lock(sync_mutex_);
-    aborted_ = false;
-    arrived_ = 0;
+  if (core_of_this_thread() >= 0) {
+    fail(ErrorCode::internal, "cluster: fork() called from a forked function");
   }
-  std::unique_lock lock(fork_mutex_);
-  errors_.fill(nullptr);
+  std::lock_guard serial(caller_mutex_);
+  // No core runs now: the previous fork joined. Everything written here is
+  // published to each core by its slot mutex.
   job_ = &fn;
-  remaining_ = num_cores_;
-  ++generation_;
-  fork_cv_.notify_all();
-  join_cv_.wait(lock, [this] { return remaining_ == 0; });
+  errors_.fill(nullptr);
+  arrived_.store(0);
+  remaining_.store(num_cores_);
+  for (int core = 0; core < num_cores_; ++core) {
+    CoreSlot& slot = slots_[static_cast<size_t>(core)];
+    {
+      std::lock_guard lock(slot.mutex);
+      slot.aborted = false;
+      ++slot.fork_generation;
+    }
+    slot.cv.notify_one();
+  }
+  {
+    std::unique_lock lock(join_mutex_);
+    join_cv_.wait(lock, [this] { return remaining_.load() == 0; });
+  }
   job_ = nullptr;
+  forks_.fetch_add(1);
   for (const auto& error : errors_) {
     if (error) std::rethrow_exception(error);
   }
 }
 
 void ClusterTeam::core_main(int core_id) {
+  CoreSlot& slot = slots_[static_cast<size_t>(core_id)];
   uint64_t seen_generation = 0;
   for (;;) {
-    const CoreFunction* job = nullptr;
     {
-      std::unique_lock lock(fork_mutex_);
-      fork_cv_.wait(lock, [&] { return stopping_ || generation_ != seen_generation; });
-      if (stopping_) return;
-      seen_generation = generation_;
-      job = job_;
+      std::unique_lock lock(slot.mutex);
+      slot.cv.wait(lock, [&] { return slot.stopping || slot.fork_generation != seen_generation; });
+      if (slot.stopping) return;
+      seen_generation = slot.fork_generation;
     }
     std::exception_ptr error;
-    {
-      std::unique_lock sync_lock(sync_mutex_);
-      acquire_permit(sync_lock);
-    }
+    acquire_permit();
     try {
-      (*job)(core_id);
+      (*job_)(core_id);
     } catch (const BarrierAborted&) {
       // Another core failed; its exception is the one reported.
     } catch (...) {
       error = std::current_exception();
       abort_barriers();
     }
-    {
-      std::lock_guard sync_lock(sync_mutex_);
-      release_permit_locked();
-    }
-    std::lock_guard lock(fork_mutex_);
+    release_permit();
     errors_[static_cast<size_t>(core_id)] = error;
-    if (--remaining_ == 0) join_cv_.notify_one();
+    // The release of this decrement (a read-modify-write chain ending in the
+    // last core's) publishes errors_ to fork(), which reads remaining_ == 0.
+    if (remaining_.fetch_sub(1) == 1) {
+      { std::lock_guard lock(join_mutex_); }  // fork() is waiting or will see 0
+      join_cv_.notify_one();
+    }
   }
 }
 
-void ClusterTeam::acquire_permit(std::unique_lock<std::mutex>& sync_lock) {
-  permit_cv_.wait(sync_lock, [this] { return permits_ > 0; });
+void ClusterTeam::acquire_permit() {
+  if (!limit_threads_) return;
+  std::unique_lock lock(permit_mutex_);
+  permit_cv_.wait(lock, [this] { return permits_ > 0; });
   --permits_;
 }
 
-void ClusterTeam::release_permit_locked() {
-  ++permits_;
+void ClusterTeam::release_permit() {
+  if (!limit_threads_) return;
+  {
+    std::lock_guard lock(permit_mutex_);
+    ++permits_;
+  }
   permit_cv_.notify_one();
 }
 
 void ClusterTeam::abort_barriers() {
-  {
-    std::lock_guard lock(sync_mutex_);
-    aborted_ = true;
+  for (int core = 0; core < num_cores_; ++core) {
+    CoreSlot& slot = slots_[static_cast<size_t>(core)];
+    {
+      std::lock_guard lock(slot.mutex);
+      slot.aborted = true;
+    }
+    slot.cv.notify_one();
   }
-  barrier_cv_.notify_all();
 }
 
 void ClusterTeam::barrier() {
-  if (!on_core_thread()) fail(ErrorCode::internal, "cluster: barrier() called outside a fork");
-  std::unique_lock lock(sync_mutex_);
-  if (aborted_) throw BarrierAborted{};
-  if (++arrived_ == num_cores_) {
-    // The last core to arrive keeps its permit and goes on.
-    arrived_ = 0;
-    ++barrier_generation_;
-    barrier_cv_.notify_all();
+  const int core_id = core_of_this_thread();
+  if (core_id < 0) fail(ErrorCode::internal, "cluster: barrier() called outside a fork");
+  CoreSlot& own = slots_[static_cast<size_t>(core_id)];
+  uint64_t generation = 0;
+  {
+    std::lock_guard lock(own.mutex);
+    if (own.aborted) throw BarrierAborted{};
+    // Safe to read before arriving: it only moves once every core arrived.
+    generation = own.barrier_generation;
+  }
+  if (arrived_.fetch_add(1) + 1 == num_cores_) {
+    // The last core to arrive releases the others and keeps its permit. The
+    // others are all waiting (or about to), so the count can restart now.
+    arrived_.store(0);
+    for (int core = 0; core < num_cores_; ++core) {
+      CoreSlot& slot = slots_[static_cast<size_t>(core)];
+      {
+        std::lock_guard lock(slot.mutex);
+        ++slot.barrier_generation;
+      }
+      if (core != core_id) slot.cv.notify_one();
+    }
     return;
   }
-  const uint64_t generation = barrier_generation_;
-  release_permit_locked();
-  barrier_cv_.wait(lock, [&] { return barrier_generation_ != generation || aborted_; });
-  const bool completed = barrier_generation_ != generation;
-  acquire_permit(lock);
+  release_permit();
+  bool completed = false;
+  {
+    std::unique_lock lock(own.mutex);
+    own.cv.wait(lock, [&] { return own.barrier_generation != generation || own.aborted; });
+    completed = own.barrier_generation != generation;
+  }
+  acquire_permit();
   if (!completed) throw BarrierAborted{};
 }
 

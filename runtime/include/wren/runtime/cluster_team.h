@@ -29,6 +29,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -64,37 +65,44 @@ class ClusterTeam {
   void barrier();
 
  private:
+  // What one core waits on: its own mutex and condition variable, so that a
+  // fork or a barrier release wakes each core without all of them fighting
+  // over one mutex (on 2 host cores that herd doubled the fork latency).
+  struct alignas(64) CoreSlot {
+    std::mutex mutex;
+    std::condition_variable cv;
+    uint64_t fork_generation = 0;     // bumped by fork()
+    uint64_t barrier_generation = 0;  // bumped when a barrier completes
+    bool aborted = false;             // a core of the current fork threw
+    bool stopping = false;
+  };
+
   void core_main(int core_id);
-  bool on_core_thread() const;
-  void acquire_permit(std::unique_lock<std::mutex>& sync_lock);
-  void release_permit_locked();
+  int core_of_this_thread() const;  // -1 outside the team
+  void acquire_permit();
+  void release_permit();
   void abort_barriers();
 
   const int num_cores_;
   const int host_threads_;
+  const bool limit_threads_;  // host_threads_ < num_cores_: permits in use
 
   std::mutex caller_mutex_;  // serialises fork() callers
-
-  // Fork/join state.
-  mutable std::mutex fork_mutex_;
-  std::condition_variable fork_cv_;  // cores wait for a new generation
-  std::condition_variable join_cv_;  // fork() waits for remaining_ == 0
   const CoreFunction* job_ = nullptr;
-  uint64_t generation_ = 0;
-  int remaining_ = 0;
-  bool stopping_ = false;
+  std::atomic<uint64_t> forks_{0};
   std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
 
-  // Permits and barrier state share one mutex: a core gives back its permit
-  // and starts waiting in the barrier atomically.
-  std::mutex sync_mutex_;
-  std::condition_variable permit_cv_;
-  std::condition_variable barrier_cv_;
-  int permits_ = 0;
-  int arrived_ = 0;
-  uint64_t barrier_generation_ = 0;
-  bool aborted_ = false;
+  std::atomic<int> remaining_{0};  // cores still running the current fork
+  std::mutex join_mutex_;
+  std::condition_variable join_cv_;
 
+  std::atomic<int> arrived_{0};  // cores waiting in the current barrier
+
+  std::mutex permit_mutex_;
+  std::condition_variable permit_cv_;
+  int permits_ = 0;
+
+  std::array<CoreSlot, kMaxCores> slots_;
   std::vector<std::thread> threads_;
 };
 
