@@ -32,6 +32,16 @@ bool prefers_channel_split(const Conv2dParams& p, int cores) {
          split_efficiency(p.out_c, cores) > split_efficiency(p.out_h, cores);
 }
 
+bool conv2d_supports(KernelId id, const Conv2dParams& p) {
+  switch (id) {
+    case KernelId::conv2d_im2col_ho:
+    case KernelId::conv2d_im2col_co: return true;
+    case KernelId::conv2d_pointwise_howo: return is_pointwise(p);
+    case KernelId::conv2d_depthwise_co: return is_depthwise(p);
+    default: return false;
+  }
+}
+
 std::vector<KernelId> conv2d_candidates(const Conv2dParams& p, int cores) {
   std::vector<KernelId> out;
   if (is_pointwise(p)) out.push_back(KernelId::conv2d_pointwise_howo);

@@ -3,7 +3,9 @@
 // count 1..8 and every host-thread schedule.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <utility>
 #include <random>
 #include <string>
 #include <vector>
@@ -220,28 +222,30 @@ ConvCase random_conv(std::mt19937& rng, Shape shape) {
   return c;
 }
 
-using ConvFn = void (*)(const KernelCtx&, const Conv2dParams&, const Conv2dData&);
-
 struct Variant {
   KernelId id;
-  ConvFn fn;
+  Conv2dKernelFn fn;
 };
 
-constexpr Variant kVariants[] = {
-    {KernelId::conv2d_im2col_ho, conv2d_im2col_ho},
-    {KernelId::conv2d_im2col_co, conv2d_im2col_co},
-    {KernelId::conv2d_pointwise_howo, conv2d_pointwise_howo},
-    {KernelId::conv2d_depthwise_co, conv2d_depthwise_co},
-};
-
-bool applies(KernelId id, const Conv2dParams& p) {
-  if (id == KernelId::conv2d_pointwise_howo) return is_pointwise(p);
-  if (id == KernelId::conv2d_depthwise_co) return is_depthwise(p);
-  return true;
+// Every convolution id of the kernel table, with its function.
+std::vector<Variant> conv_variants() {
+  std::vector<Variant> out;
+  for (const KernelInfo& info : kKernelTable) {
+    if (info.op == OpKind::conv2d) out.push_back({info.id, conv2d_kernel(info.id)});
+  }
+  return out;
 }
 
-std::size_t scratch_for(KernelId id, const Conv2dParams& p) {
-  return id == KernelId::conv2d_im2col_ho || id == KernelId::conv2d_im2col_co ? conv2d_im2col_scratch_bytes(p) : 0;
+TEST(Conv2dDispatch, EveryConvolutionIdHasAKernelAndOnlyThose) {
+  for (const KernelInfo& info : kKernelTable) {
+    EXPECT_EQ(conv2d_kernel(info.id) != nullptr, info.op == OpKind::conv2d) << info.name;
+  }
+  EXPECT_EQ(conv_variants().size(), 4u);
+  const Conv2dParams p = simple(5, 5, 6, 4, 3);
+  EXPECT_EQ(conv2d_scratch_bytes(KernelId::conv2d_im2col_ho, p), conv2d_im2col_scratch_bytes(p));
+  EXPECT_EQ(conv2d_scratch_bytes(KernelId::conv2d_im2col_co, p), conv2d_im2col_scratch_bytes(p));
+  EXPECT_EQ(conv2d_scratch_bytes(KernelId::conv2d_pointwise_howo, p), 0u);
+  EXPECT_EQ(conv2d_scratch_bytes(KernelId::conv2d_depthwise_co, p), 0u);
 }
 
 // Whether output element (pixel, channel) belongs to `core` for the variant's split.
@@ -302,23 +306,79 @@ Shape shape_of(int i) {
 
 constexpr unsigned kSeed = 20260501;
 
+// What the random cases exercised; checked so that a change of the
+// generator cannot silently drop a corner the suite claims to cover.
+struct Coverage {
+  int pointwise = 0, depthwise = 0, grouped = 0, k5 = 0, k1 = 0, stride2 = 0, asymmetric_pad = 0;
+  int one_out_channel = 0, one_by_one_map = 0, non_square = 0, in_u8 = 0, in_i8 = 0, out_i32 = 0;
+  int acc_in = 0, saturated_lo = 0, saturated_hi = 0, shift0 = 0, shift_large = 0, negative_mul = 0;
+
+  void add(const ConvCase& c) {
+    const Conv2dParams& p = c.p;
+    pointwise += is_pointwise(p);
+    depthwise += is_depthwise(p) && p.groups > 1;
+    grouped += p.groups > 1 && !is_depthwise(p);
+    k5 += p.k_h == 5 || p.k_w == 5;
+    k1 += p.k_h == 1 && p.k_w == 1;
+    stride2 += p.stride_h == 2 || p.stride_w == 2;
+    asymmetric_pad += p.pad_top != p.pad_bottom || p.pad_left != p.pad_right;
+    one_out_channel += p.out_c == 1;
+    one_by_one_map += p.out_h == 1 && p.out_w == 1;
+    non_square += p.out_h != p.out_w;
+    in_u8 += p.in_type == DType::u8;
+    in_i8 += p.in_type == DType::i8;
+    out_i32 += p.out_type == DType::i32;
+    acc_in += !c.acc_in.empty();
+    if (p.out_type == DType::i32) return;
+    shift0 += c.rq.shift == 0;
+    shift_large += c.rq.shift >= 40;
+    for (int64_t m : c.rq.mul) negative_mul += m < 0;
+    // Raw accumulators, to see which outputs the clamp cut at each bound.
+    Conv2dParams raw = p;
+    raw.out_type = DType::i32;
+    std::vector<int32_t> acc(c.out_elems());
+    conv2d_ref(raw, {c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(), {}, acc.data()});
+    const RequantView v = c.rq.view();
+    bool lo = false, hi = false;
+    for (std::size_t e = 0; e < acc.size(); ++e) {
+      const int ch = static_cast<int>(e % p.out_c);
+      const int32_t unclamped = RequantView{v.mul, v.add, v.shift, INT32_MIN, INT32_MAX, v.per_channel}.apply(acc[e], ch);
+      lo |= unclamped < std::max(c.rq.lo, dtype_min(p.out_type));
+      hi |= unclamped > std::min(c.rq.hi, dtype_max(p.out_type));
+    }
+    saturated_lo += lo;
+    saturated_hi += hi;
+  }
+
+  void expect_each_at_least(int n) const {
+    const std::pair<const char*, int> items[] = {
+        {"pointwise", pointwise}, {"depthwise", depthwise}, {"grouped", grouped}, {"5-wide kernel", k5},
+        {"1x1 kernel", k1}, {"stride 2", stride2}, {"asymmetric padding", asymmetric_pad},
+        {"1 output channel", one_out_channel}, {"1x1 output map", one_by_one_map}, {"non-square map", non_square},
+        {"u8 input", in_u8}, {"i8 input", in_i8}, {"i32 output", out_i32}, {"acc_in", acc_in},
+        {"saturation at lo", saturated_lo}, {"saturation at hi", saturated_hi}, {"shift 0", shift0},
+        {"shift >= 40", shift_large}, {"negative multiplier", negative_mul}};
+    for (const auto& [name, count] : items) EXPECT_GE(count, n) << "too few random cases with " << name;
+  }
+};
+
 TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
   constexpr int kCases = 280;
   std::mt19937 rng(kSeed);
-  int runs = 0;
+  Coverage coverage;
   for (int i = 0; i < kCases; ++i) {
     const ConvCase c = random_conv(rng, shape_of(i));
     ASSERT_EQ(validate_conv2d(c.p), "") << "case " << i << ": " << c.text;
     ASSERT_EQ(validate_requant(c.rq, c.p.out_c), "") << "case " << i << ": " << c.text;
+    coverage.add(c);
     const std::vector<uint8_t> expected = reference(c);
-    for (const Variant& v : kVariants) {
-      if (!applies(v.id, c.p)) continue;
+    for (const Variant& v : conv_variants()) {
+      if (!conv2d_supports(v.id, c.p)) continue;
       for (int cores = 1; cores <= 8; ++cores) {
         for (testing::HostThreads host : testing::kAllHostThreads) {
           std::vector<uint8_t> out(c.out_bytes(), 0x5A);
           const std::size_t corrupted = testing::run_cores(
-              host, cores, scratch_for(v.id, c.p), [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); });
-          ++runs;
+              host, cores, conv2d_scratch_bytes(v.id, c.p), [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); });
           const std::string where = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) + " " +
                                     std::string(kernel_name(v.id)) + " cores " + std::to_string(cores) + " " +
                                     testing::host_threads_name(host) + ": " + c.text;
@@ -328,7 +388,7 @@ TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
       }
     }
   }
-  RecordProperty("kernel_runs", runs);
+  coverage.expect_each_at_least(5);
 }
 
 TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
@@ -338,12 +398,12 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
     const ConvCase c = random_conv(rng, shape_of(i));
     const std::vector<uint8_t> expected = reference(c);
     const int cores = uniform(rng, 2, 8);
-    for (const Variant& v : kVariants) {
-      if (!applies(v.id, c.p)) continue;
+    for (const Variant& v : conv_variants()) {
+      if (!conv2d_supports(v.id, c.p)) continue;
       for (int core = 0; core < cores; ++core) {
         for (uint8_t sentinel : {uint8_t{0x00}, uint8_t{0xFF}}) {
           std::vector<uint8_t> out(c.out_bytes(), sentinel);
-          const std::size_t scratch = scratch_for(v.id, c.p);
+          const std::size_t scratch = conv2d_scratch_bytes(v.id, c.p);
           std::vector<std::byte> arena(scratch + 2 * testing::kGuardBytes, testing::kGuardByte);
           v.fn(KernelCtx{core, cores, std::span(arena.data() + testing::kGuardBytes, scratch)}, c.p,
                c.data(out.data()));

@@ -65,15 +65,17 @@ TEST(Select, CandidatesPutTheSpecialisedKernelFirst) {
   EXPECT_EQ(single.front(), KernelId::conv2d_pointwise_howo);
 }
 
-using ConvFn = void (*)(const KernelCtx&, const Conv2dParams&, const Conv2dData&);
-
-ConvFn kernel_of(KernelId id) {
-  switch (id) {
-    case KernelId::conv2d_im2col_ho: return conv2d_im2col_ho;
-    case KernelId::conv2d_im2col_co: return conv2d_im2col_co;
-    case KernelId::conv2d_pointwise_howo: return conv2d_pointwise_howo;
-    case KernelId::conv2d_depthwise_co: return conv2d_depthwise_co;
-    default: return nullptr;
+TEST(Select, SupportsMatchesThePredicates) {
+  const Conv2dParams pw = conv(8, 16, 32, 1, 2, 0), dw = conv(8, 16, 16, 3, 1, 1, 16), general = conv(8, 16, 32, 3, 1, 1);
+  EXPECT_TRUE(conv2d_supports(KernelId::conv2d_pointwise_howo, pw));
+  EXPECT_FALSE(conv2d_supports(KernelId::conv2d_pointwise_howo, general));
+  EXPECT_TRUE(conv2d_supports(KernelId::conv2d_depthwise_co, dw));
+  EXPECT_FALSE(conv2d_supports(KernelId::conv2d_depthwise_co, general));
+  EXPECT_TRUE(conv2d_supports(KernelId::conv2d_im2col_ho, dw));
+  EXPECT_TRUE(conv2d_supports(KernelId::conv2d_im2col_co, pw));
+  EXPECT_FALSE(conv2d_supports(KernelId::maxpool_ho, general));
+  for (const auto& p : {pw, dw, general}) {
+    for (KernelId id : conv2d_candidates(p, 8)) EXPECT_TRUE(conv2d_supports(id, p)) << kernel_name(id);
   }
 }
 
@@ -95,8 +97,8 @@ TEST(Select, EveryCandidateComputesTheReference) {
       conv2d_ref(raw, {in.data(), w.data(), nullptr, {}, expected.data()});
       for (KernelId id : candidates) {
         std::vector<int32_t> out(n, 0x5A5A5A5A);
-        testing::run_cores(testing::HostThreads::one, cores, conv2d_im2col_scratch_bytes(p),
-                           [&](const KernelCtx& ctx) { kernel_of(id)(ctx, raw, {in.data(), w.data(), nullptr, {}, out.data()}); });
+        testing::run_cores(testing::HostThreads::one, cores, conv2d_scratch_bytes(id, p),
+                           [&](const KernelCtx& ctx) { conv2d_kernel(id)(ctx, raw, {in.data(), w.data(), nullptr, {}, out.data()}); });
         EXPECT_EQ(out, expected) << kernel_name(id) << " cores " << cores;
       }
     }

@@ -10,11 +10,20 @@
 // The optimised variants compute the same bits as conv2d_ref for every core
 // count; each core computes the part of the output its split dimension gives
 // it (see parallel_split.h) and touches nothing else.
+//
+// Preconditions (checked once, at bind time, by the caller): p passes
+// validate_conv2d(), the buffers have the sizes listed in Conv2dData, the
+// requantization passes validate_requant() when out_type is 8-bit, and
+// ctx.scratch holds at least conv2d_scratch_bytes(variant, p) bytes.
+// Arithmetic: the window sum is exact in int32 (validate_conv2d bounds the
+// window); acc_in + sum wraps modulo 2^32; the requantized value is
+// saturated to the 8-bit storage type after the requant clamp.
 #pragma once
 
 #include <cstddef>
 #include <string>
 
+#include "wren/kernels/kernel_id.h"
 #include "wren/kernels/requant.h"
 #include "wren/kernels/types.h"
 
@@ -67,5 +76,12 @@ void conv2d_depthwise_co(const KernelCtx& ctx, const Conv2dParams& p, const Conv
 
 // Scratch bytes one core needs for the im2col variants (0 for the others).
 std::size_t conv2d_im2col_scratch_bytes(const Conv2dParams& p);
+
+// Scratch bytes one core needs to run convolution variant `id` on `p`.
+std::size_t conv2d_scratch_bytes(KernelId id, const Conv2dParams& p);
+
+using Conv2dKernelFn = void (*)(const KernelCtx&, const Conv2dParams&, const Conv2dData&);
+// The function of convolution variant `id`; nullptr when `id` is not a convolution.
+Conv2dKernelFn conv2d_kernel(KernelId id);
 
 }  // namespace wren::kernels

@@ -14,6 +14,10 @@ bool is_depthwise(const Conv2dParams& p);  // groups == in_c == out_c
 // More output channels than rows to share among `cores`: split channels.
 bool prefers_channel_split(const Conv2dParams& p, int cores);
 
+// Whether convolution variant `id` can run `p` (pointwise and depthwise
+// need their shape; the im2col variants run any valid convolution).
+bool conv2d_supports(KernelId id, const Conv2dParams& p);
+
 // Variants able to run `p`, best guess first (the tiler may cost each).
 std::vector<KernelId> conv2d_candidates(const Conv2dParams& p, int cores);
 KernelId select_conv2d(const Conv2dParams& p, int cores);

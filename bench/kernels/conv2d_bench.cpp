@@ -1,0 +1,156 @@
+// Convolution throughput on the PULP-Dronet layer shapes, in MAC/s, for the
+// reference and each optimised variant at several core counts. "threads"
+// runs every core's share on its own std::thread (the host has fewer cores
+// than the cluster, so this shows the split's overhead and balance, not
+// GAP8 speed); "serial" runs all shares one after the other on one thread.
+#include <benchmark/benchmark.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/kernel_id.h"
+#include "wren/kernels/select.h"
+
+namespace wren::kernels {
+namespace {
+
+struct Layer {
+  const char* name;
+  Conv2dParams p;
+};
+
+Conv2dParams conv(int in_hw, int in_c, int out_c, int k, int stride, int pad) {
+  Conv2dParams p;
+  p.in_h = p.in_w = in_hw;
+  p.in_c = in_c, p.out_c = out_c;
+  p.k_h = p.k_w = k;
+  p.stride_h = p.stride_w = stride;
+  p.pad_top = p.pad_left = p.pad_bottom = p.pad_right = pad;
+  p.out_h = p.out_w = (in_hw + 2 * pad - k) / stride + 1;
+  p.in_type = DType::u8;
+  p.out_type = DType::u8;
+  return p;
+}
+
+std::vector<Layer> dronet_layers() {
+  return {
+      {"conv1_5x5s2_200x200x1", conv(200, 1, 32, 5, 2, 2)},
+      {"rb1_conv1_3x3s2_50x50x32", conv(50, 32, 32, 3, 2, 1)},
+      {"rb1_conv2_3x3_25x25x32", conv(25, 32, 32, 3, 1, 1)},
+      {"rb1_bypass_1x1s2_50x50x32", conv(50, 32, 32, 1, 2, 0)},
+      {"rb2_conv1_3x3s2_25x25x32", conv(25, 32, 64, 3, 2, 1)},
+      {"rb2_conv2_3x3_13x13x64", conv(13, 64, 64, 3, 1, 1)},
+      {"rb2_bypass_1x1s2_25x25x32", conv(25, 32, 64, 1, 2, 0)},
+      {"rb3_conv1_3x3s2_13x13x64", conv(13, 64, 128, 3, 2, 1)},
+      {"rb3_conv2_3x3_7x7x128", conv(7, 128, 128, 3, 1, 1)},
+      {"rb3_bypass_1x1s2_13x13x64", conv(13, 64, 128, 1, 2, 0)},
+  };
+}
+
+struct Buffers {
+  std::vector<uint8_t> in;
+  std::vector<int8_t> w;
+  std::vector<int64_t> mul, add;
+  std::vector<uint8_t> out;
+  Requant rq;
+
+  explicit Buffers(const Conv2dParams& p) {
+    std::mt19937 rng(1);
+    in.resize(static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
+    w.resize(static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
+    for (auto& v : in) v = static_cast<uint8_t>(rng());
+    for (auto& v : w) v = static_cast<int8_t>(rng());
+    rq = Requant::from_quantlab(std::vector<int64_t>(p.out_c, 181), std::vector<int64_t>(p.out_c, 1 << 15), 16, 0,
+                                255);
+    out.resize(static_cast<std::size_t>(p.out_h) * p.out_w * p.out_c);
+  }
+  Conv2dData data() { return {in.data(), w.data(), nullptr, rq.view(), out.data()}; }
+};
+
+using ConvFn = void (*)(const KernelCtx&, const Conv2dParams&, const Conv2dData&);
+
+void set_counters(benchmark::State& state, const Conv2dParams& p) {
+  state.counters["MAC/s"] = benchmark::Counter(static_cast<double>(p.macs()) * state.iterations(),
+                                               benchmark::Counter::kIsRate);
+  state.counters["MMAC"] = static_cast<double>(p.macs()) / 1e6;
+}
+
+void bench_reference(benchmark::State& state, Conv2dParams p) {
+  Buffers b(p);
+  for (auto _ : state) {
+    conv2d_ref(p, b.data());
+    benchmark::DoNotOptimize(b.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p);
+}
+
+void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores, bool threads) {
+  Buffers b(p);
+  const std::size_t scratch_bytes = conv2d_im2col_scratch_bytes(p);
+  std::vector<std::vector<std::byte>> scratch(cores, std::vector<std::byte>(scratch_bytes));
+  const Conv2dData d = b.data();
+  auto run_core = [&](int core) { fn(KernelCtx{core, cores, scratch[core]}, p, d); };
+  for (auto _ : state) {
+    if (threads) {
+      std::vector<std::thread> team;
+      team.reserve(cores);
+      for (int c = 0; c < cores; ++c) team.emplace_back(run_core, c);
+      for (auto& t : team) t.join();
+    } else {
+      for (int c = 0; c < cores; ++c) run_core(c);
+    }
+    benchmark::DoNotOptimize(b.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p);
+}
+
+struct VariantFn {
+  KernelId id;
+  ConvFn fn;
+};
+
+void register_all() {
+  const VariantFn variants[] = {
+      {KernelId::conv2d_im2col_ho, conv2d_im2col_ho},
+      {KernelId::conv2d_im2col_co, conv2d_im2col_co},
+      {KernelId::conv2d_pointwise_howo, conv2d_pointwise_howo},
+  };
+  for (const Layer& layer : dronet_layers()) {
+    const std::string base = layer.name;
+    benchmark::RegisterBenchmark((base + "/conv2d_ref").c_str(), bench_reference, layer.p)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    for (const VariantFn& v : variants) {
+      if (v.id == KernelId::conv2d_pointwise_howo && !is_pointwise(layer.p)) continue;
+      for (int cores : {1, 2, 8}) {
+        for (bool threads : {false, true}) {
+          if (cores == 1 && threads) continue;
+          const std::string name = base + "/" + std::string(kernel_name(v.id)) + "/cores:" + std::to_string(cores) +
+                                   (threads ? "/threads" : "/serial");
+          benchmark::RegisterBenchmark(name.c_str(), bench_variant, layer.p, v.fn, cores, threads)
+              ->Unit(benchmark::kMillisecond)
+              ->UseRealTime();
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wren::kernels
+
+int main(int argc, char** argv) {
+  wren::kernels::register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
