@@ -5,6 +5,8 @@ namespace wren::cli {
 // One line per subcommand file (cmd_*.cpp), in the order `wren --help` lists them.
 
 void register_commands(CLI::App& app) {
+  add_check_command(app);
+  add_verify_command(app);
   add_perceive_command(app);
 }
 

@@ -10,5 +10,7 @@ namespace wren::cli {
 
 void register_commands(CLI::App& app);
 void add_perceive_command(CLI::App& app);
+void add_check_command(CLI::App& app);
+void add_verify_command(CLI::App& app);
 
 }  // namespace wren::cli

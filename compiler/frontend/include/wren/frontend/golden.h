@@ -1,0 +1,40 @@
+// Checking a graph against DORY's golden activations: the network input read
+// from a golden-format file, and a layer's output compared element by
+// element with its golden file (golden layer i = the graph's op i).
+#pragma once
+
+#include <cstdint>
+
+#include "wren/formats/dory_golden.h"
+#include "wren/ir/ir.h"
+#include "wren/ir/reference_executor.h"
+
+namespace wren::frontend {
+
+// The input tensor from DORY's input file. Accepted header shapes: [C, H, W],
+// [1, C, H, W] or [H, W, C] of the model input; values in HWC order, each
+// an integer within the input's dtype. Error(invalid_data) naming the file
+// otherwise (wrong size, out-of-range or non-integer values).
+ir::TensorData input_from_golden(const formats::GoldenTensor& golden, const ir::Tensor& input);
+
+struct LayerComparison {
+  long long elements = 0;
+  long long mismatches = 0;
+  long long first_mismatch = -1;  // element index (HWC), -1 when none
+  int first_h = 0, first_w = 0, first_c = 0;
+  int64_t expected = 0, actual = 0;  // at the first mismatch
+  bool ok() const { return mismatches == 0; }
+};
+
+// Compares `actual` (shape [H, W, C]) with `golden`; Error(invalid_data)
+// naming the golden file when its element count or its [H, W, C] shape
+// differs from the layer's.
+LayerComparison compare_with_golden(const ir::TensorData& actual,
+                                    const formats::GoldenTensor& golden);
+
+// `data` as a golden-format tensor named `name`: shape [H, W, C], or [N] for
+// a 1x1xN output (the final linear layer).
+formats::GoldenTensor to_golden(const ir::TensorData& data, const std::string& name,
+                                formats::GoldenStyle style);
+
+}  // namespace wren::frontend

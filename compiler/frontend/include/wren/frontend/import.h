@@ -1,0 +1,64 @@
+// ONNX import: reads an integer-deployable ONNX model (NEMO or Quantlab
+// export), recognises its dialect's node patterns and lowers them into wren's
+// integer IR (HWC activations, OHWI weights, Requant parameters).
+//
+//   ir::Graph g = frontend::import_onnx("model_int.onnx");            // dialect detected
+//   ir::Graph q = frontend::import_onnx(p, {.dialect = ir::Dialect::quantlab});
+//
+// Patterns (GUIDE §3):
+//  - NEMO:     Conv -> Mul(kappa) -> Add(lambda) -> Cast -> Mul(m) -> Div(2^d) -> Cast.. -> Clip
+//              Mul(a) + Mul(b) -> Add -> Div(c) -> Floor [-> Cast -> Mul -> Div -> Cast.. -> Clip]
+//  - Quantlab: Conv -> Mul -> Add -> Div(2^s) -> Floor -> Clip, and the residual Add whose
+//              attributes in{1,2}_{rq,mul,add,shift}, out_{rq,mul,add,shift,n_levels} give it.
+//  - both:     MaxPool, Flatten -> MatMul|Gemm (int32 outputs), Gather / Sigmoid / Unsqueeze /
+//              Concat after the last linear layer (read into Graph::heads).
+// Any failure throws wren::Error: io for an unreadable file, invalid_model for
+// everything else, with a one-line message naming the file and the ONNX node.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wren/ir/ir.h"
+#include "wren/ir/pass.h"
+
+namespace wren::frontend {
+
+struct ImportOptions {
+  std::optional<ir::Dialect> dialect;  // detected from the node patterns when empty
+};
+
+// Reads, lowers and validates (passes "import", "infer-shapes", "prune").
+ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& = {});
+
+// As import_onnx, calling `hooks` after every pass (for --print-after).
+ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options,
+                      const ir::PassHooks& hooks);
+
+// Names of the passes import_onnx runs, in order.
+std::vector<std::string> import_pass_names();
+
+// Per-node result of `wren check`.
+struct NodeStatus {
+  std::string node;     // ONNX node name
+  std::string op_type;  // ONNX operator
+  enum class Kind { fused, constant, head, unsupported, not_reached } kind = Kind::not_reached;
+  std::string wren_op;  // fused: the wren op's name and type ("Conv_0 conv2d")
+  std::string detail;   // role in the pattern, or why it is unsupported
+};
+
+struct CheckReport {
+  std::filesystem::path model;
+  std::optional<ir::Dialect> dialect;  // empty when it could not be determined
+  std::vector<NodeStatus> nodes;       // one per ONNX node, in model order
+  std::string error;                   // first failure; empty when the model lowers fully
+  bool ok() const { return error.empty(); }
+};
+
+// Lowers as import_onnx does but reports per node instead of throwing for
+// model problems (an unreadable or non-ONNX file still throws).
+CheckReport check_onnx(const std::filesystem::path& model, const ImportOptions& = {});
+
+}  // namespace wren::frontend

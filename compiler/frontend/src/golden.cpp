@@ -1,0 +1,81 @@
+#include "wren/frontend/golden.h"
+
+#include <fmt/format.h>
+
+#include "wren/base/error.h"
+#include "wren/ir/text.h"
+
+namespace wren::frontend {
+
+ir::TensorData input_from_golden(const formats::GoldenTensor& golden, const ir::Tensor& input) {
+  const std::string file = golden.file.string();
+  const auto& s = input.shape;
+  const std::vector<int64_t> chw{s.c, s.h, s.w}, nchw{1, s.c, s.h, s.w}, hwc{s.h, s.w, s.c};
+  if (golden.shape != chw && golden.shape != nchw && golden.shape != hwc) {
+    fail(ErrorCode::invalid_data,
+         "{}: input shape [{}] ({} values) does not match the model input [1, {}, {}, {}] (NCHW) of "
+         "{} values",
+         file, fmt::join(golden.shape, ", "), golden.values.size(), s.c, s.h, s.w, s.elements());
+  }
+  const std::vector<int64_t> values = formats::golden_integers(golden);
+  std::vector<int32_t> v32;
+  v32.reserve(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (values[i] < kernels::dtype_min(input.dtype) || values[i] > kernels::dtype_max(input.dtype)) {
+      fail(ErrorCode::invalid_data, "{}: value {} (line {}) = {} is outside {}", file, i, i + 2,
+           values[i], kernels::dtype_name(input.dtype));
+    }
+    v32.push_back(static_cast<int32_t>(values[i]));
+  }
+  return ir::TensorData::from_values(s, input.dtype, v32);
+}
+
+LayerComparison compare_with_golden(const ir::TensorData& actual,
+                                    const formats::GoldenTensor& golden) {
+  const std::string file = golden.file.string();
+  const auto& s = actual.shape;
+  if (static_cast<long long>(golden.values.size()) != actual.elements()) {
+    fail(ErrorCode::invalid_data, "{}: {} values, the layer's output {} has {}", file,
+         golden.values.size(), ir::to_text(s), actual.elements());
+  }
+  if (golden.shape.size() == 3 && golden.shape != std::vector<int64_t>{s.h, s.w, s.c}) {
+    fail(ErrorCode::invalid_data, "{}: shape [{}] differs from the layer's output {}", file,
+         fmt::join(golden.shape, ", "), ir::to_text(s));
+  }
+  const std::vector<int64_t> expected = formats::golden_integers(golden);
+  LayerComparison r;
+  r.elements = actual.elements();
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const int64_t a = actual.at(i);
+    if (a == expected[i]) continue;
+    if (r.mismatches++ == 0) {
+      r.first_mismatch = static_cast<long long>(i);
+      r.first_c = static_cast<int>(i % static_cast<std::size_t>(s.c));
+      r.first_w = static_cast<int>((i / static_cast<std::size_t>(s.c)) % static_cast<std::size_t>(s.w));
+      r.first_h = static_cast<int>(i / (static_cast<std::size_t>(s.c) * s.w));
+      r.expected = expected[i];
+      r.actual = a;
+    }
+  }
+  return r;
+}
+
+formats::GoldenTensor to_golden(const ir::TensorData& data, const std::string& name,
+                                formats::GoldenStyle style) {
+  formats::GoldenTensor g;
+  g.name = name;
+  g.style = style;
+  const auto& s = data.shape;
+  if (s.h == 1 && s.w == 1) {
+    g.shape = {s.c};
+  } else {
+    g.shape = {s.h, s.w, s.c};
+  }
+  g.values.reserve(static_cast<std::size_t>(data.elements()));
+  for (long long i = 0; i < data.elements(); ++i) {
+    g.values.push_back(data.at(static_cast<std::size_t>(i)));
+  }
+  return g;
+}
+
+}  // namespace wren::frontend

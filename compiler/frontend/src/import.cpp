@@ -1,0 +1,102 @@
+#include "wren/frontend/import.h"
+
+#include <set>
+
+#include "lowering.h"
+#include "onnx_model.h"
+#include "wren/base/error.h"
+
+namespace wren::frontend {
+
+namespace {
+
+// Operators some pattern of the lowerings can take.
+const std::set<std::string>& known_operators() {
+  static const std::set<std::string> kOps{
+      "Conv",    "MaxPool", "Mul",   "Add",     "Div",       "Floor",  "Cast",
+      "Clip",    "Flatten", "MatMul", "Gemm",   "Gather",    "Sigmoid", "Unsqueeze",
+      "Concat",  "Constant", "Identity", "Dropout"};
+  return kOps;
+}
+
+}  // namespace
+
+std::vector<std::string> import_pass_names() {
+  std::vector<std::string> names{"import"};
+  for (const auto& p : ir::standard_passes()) names.push_back(p.name);
+  return names;
+}
+
+ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options,
+                      const ir::PassHooks& hooks) {
+  const OnnxModel m(model);
+  const ir::Dialect dialect = options.dialect ? *options.dialect : detect_dialect(m);
+  if (dialect == ir::Dialect::float_ptq) {
+    fail(ErrorCode::invalid_model, "{}: the float + calibration path is not handled by import_onnx",
+         model.string());
+  }
+  std::vector<NodeStatus> status;
+  Lowering lowering(m, dialect, status);
+  ir::Graph g = lowering.run();
+  if (hooks.after_pass) hooks.after_pass("import", g);
+  ir::run_passes(g, ir::standard_passes(), hooks);
+  return g;
+}
+
+ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options) {
+  return import_onnx(model, options, ir::PassHooks{});
+}
+
+CheckReport check_onnx(const std::filesystem::path& model, const ImportOptions& options) {
+  const OnnxModel m(model);
+  CheckReport report;
+  report.model = model;
+  std::vector<NodeStatus> status;
+  std::string stopped_at;
+  try {
+    report.dialect = options.dialect ? *options.dialect : detect_dialect(m);
+    if (*report.dialect == ir::Dialect::float_ptq) {
+      fail(ErrorCode::invalid_model, "{}: the float + calibration path is not checked here",
+           model.string());
+    }
+    Lowering lowering(m, *report.dialect, status);
+    try {
+      ir::Graph g = lowering.run();
+      ir::run_passes(g, ir::standard_passes());
+    } catch (const Error& e) {
+      report.error = e.what();
+      if (lowering.failed_node() >= 0) {
+        auto& s = status[static_cast<std::size_t>(lowering.failed_node())];
+        s.kind = NodeStatus::Kind::unsupported;
+        s.detail = lowering.failed_reason();
+        stopped_at = s.node;
+      }
+    }
+  } catch (const Error& e) {
+    if (e.code() == ErrorCode::io) throw;
+    report.error = e.what();
+  }
+  if (status.empty()) {
+    for (int i = 0; i < m.node_count(); ++i) {
+      NodeStatus s;
+      s.node = m.node(i).name().empty() ? fmt::format("#{}", i) : m.node(i).name();
+      s.op_type = m.node(i).op_type();
+      status.push_back(std::move(s));
+    }
+  }
+  for (auto& s : status) {
+    if (s.kind != NodeStatus::Kind::not_reached) continue;
+    if (!known_operators().count(s.op_type)) {
+      s.kind = NodeStatus::Kind::unsupported;
+      s.detail = fmt::format("unsupported operator {}", s.op_type);
+      if (report.error.empty()) report.error = fmt::format("{}: node '{}': {}", model.string(), s.node, s.detail);
+    } else {
+      s.detail = stopped_at.empty() ? "not checked: the model did not lower"
+                                    : fmt::format("not checked: lowering stopped at '{}'", stopped_at);
+    }
+  }
+  report.nodes = std::move(status);
+  return report;
+}
+
+}  // namespace wren::frontend

@@ -1,0 +1,90 @@
+// The NEMO / Quantlab lowering: walks the ONNX nodes in model order and
+// turns each recognised pattern into one wren op. Private to the front end.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "onnx_model.h"
+#include "wren/base/error.h"
+#include "wren/frontend/import.h"
+#include "wren/ir/ir.h"
+
+namespace wren::frontend {
+
+// First Conv's requantization chain decides: a Cast to an integer type means
+// NEMO, a Floor without one means Quantlab; a residual Add carrying
+// `in1_rq` means Quantlab too. Throws Error(invalid_model) when neither fits.
+ir::Dialect detect_dialect(const OnnxModel& model);
+
+class Lowering {
+ public:
+  // `status` receives one entry per ONNX node as the lowering goes.
+  Lowering(const OnnxModel& model, ir::Dialect dialect, std::vector<NodeStatus>& status);
+
+  // Throws Error(invalid_model) at the first node that does not fit;
+  // failed_node() then names it.
+  ir::Graph run();
+  int failed_node() const { return failed_node_; }
+  const std::string& failed_reason() const { return failed_reason_; }
+
+ private:
+  // A requantization chain after an integer accumulator:
+  // y = clamp(((acc * A + B) * m) >> shift, lo, hi), A and B per channel.
+  struct Requant {
+    std::vector<int64_t> a, b;
+    int64_t m = 1;
+    int shift = 0;
+    int32_t lo = 0, hi = 0;
+    std::string end_value;  // ONNX value after the chain's last node
+  };
+
+  template <typename... Args>
+  [[noreturn]] void fail_at(int node, fmt::format_string<Args...> f, Args&&... args) {
+    failed_node_ = node;
+    failed_reason_ = fmt::format(f, std::forward<Args>(args)...);
+    fail(ErrorCode::invalid_model, "{}: node {}: {}", model_.path().string(),
+         model_.node_label(node), failed_reason_);
+  }
+
+  void lower_conv(int node);
+  void lower_maxpool(int node);
+  void lower_nemo_residual(int node);
+  void lower_quantlab_residual(int node);
+  void lower_linear(int node);
+  void lower_heads(int linear_node, const std::string& value);
+
+  // Parses Mul/Add/Cast/Div/Floor/Clip after `value` (the accumulator of
+  // `anchor`), appending the nodes to `nodes` and their roles to `roles`.
+  Requant parse_requant(int anchor, const std::string& value, int channels,
+                        std::vector<int>& nodes, std::vector<std::string>& roles);
+
+  // Sole consumer of `value`, or -1 when it has none, several, or is a graph output.
+  int sole_consumer(const std::string& value) const;
+  // The operand of binary `node` that is not `value`, which must be constant.
+  const ConstTensor& other_constant(int node, const std::string& value) const;
+  std::vector<int64_t> per_channel(int node, const ConstTensor& c, int channels,
+                                   const std::string& what) const;
+  int64_t scalar(int node, const ConstTensor& c, const std::string& what) const;
+  int activation(int node, const std::string& value);  // wren tensor id of an ONNX value
+  int add_op(ir::Op op, ir::Tensor out, const std::vector<int>& nodes,
+             const std::vector<std::string>& roles);
+  void mark(int node, NodeStatus::Kind kind, const std::string& wren_op, const std::string& detail);
+  std::string op_name(int node) const;
+  const char* conv_pattern() const;
+
+  const OnnxModel& model_;
+  ir::Dialect dialect_;
+  std::vector<NodeStatus>& status_;
+  ir::Graph graph_;
+  std::vector<bool> done_;
+  std::map<std::string, int> act_;  // ONNX value -> wren tensor id
+  std::string linear_value_;        // ONNX value of the last linear op's output
+  int failed_node_ = -1;
+  std::string failed_reason_;
+};
+
+}  // namespace wren::frontend

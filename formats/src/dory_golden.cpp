@@ -1,0 +1,137 @@
+#include "wren/formats/dory_golden.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "wren/base/atomic_file.h"
+#include "wren/base/error.h"
+
+namespace wren::formats {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// "# name (shape [a, b, c]),\" -> name and dims.
+void parse_header(std::string_view line, GoldenTensor& t) {
+  const std::string file = t.file.string();
+  auto bad = [&](const char* why) {
+    fail(ErrorCode::invalid_data,
+         "{}:1: malformed header ({}), expected '# <name> (shape [H, W, C]),'", file, why);
+  };
+  line = trim(line);
+  if (line.empty() || line.front() != '#') bad("no leading '#'");
+  const std::size_t open = line.rfind("(shape [");
+  const std::size_t close = line.rfind("])");
+  if (open == std::string_view::npos || close == std::string_view::npos || close < open) {
+    bad("no '(shape [...])'");
+  }
+  t.name = std::string(trim(line.substr(1, open - 1)));
+  std::string_view dims = line.substr(open + 8, close - open - 8);
+  while (!dims.empty()) {
+    const std::size_t comma = dims.find(',');
+    const std::string_view item = trim(dims.substr(0, comma));
+    int64_t d = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), d);
+    if (ec != std::errc{} || end != item.data() + item.size() || d <= 0) bad("bad dimension");
+    t.shape.push_back(d);
+    if (comma == std::string_view::npos) break;
+    dims.remove_prefix(comma + 1);
+  }
+  if (t.shape.empty()) bad("empty shape");
+}
+
+}  // namespace
+
+long long GoldenTensor::elements() const {
+  long long n = 1;
+  for (int64_t d : shape) n *= d;
+  return n;
+}
+
+GoldenTensor read_dory_golden(const std::filesystem::path& path) {
+  GoldenTensor t;
+  t.file = path;
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in) fail(ErrorCode::io, "{}: cannot open golden file", file);
+  std::string line;
+  if (!std::getline(in, line)) fail(ErrorCode::invalid_data, "{}:1: empty golden file", file);
+  parse_header(line, t);
+  const long long expected = t.elements();
+  bool style_known = false;
+  long long line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::string_view v = trim(line);
+    if (v.empty()) continue;
+    if (v.back() == '\\') v = trim(v.substr(0, v.size() - 1));
+    if (!v.empty() && v.back() == ',') v.remove_suffix(1);
+    v = trim(v);
+    double value = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), value);
+    if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || !std::isfinite(value)) {
+      fail(ErrorCode::invalid_data, "{}:{}: malformed value '{}', expected a number like '12.000,\\' or '12,'",
+           file, line_no, trim(line));
+    }
+    if (static_cast<long long>(t.values.size()) == expected) {
+      fail(ErrorCode::invalid_data, "{}:{}: more values than the {} of shape [{}]", file, line_no,
+           expected, fmt::join(t.shape, ", "));
+    }
+    if (!style_known) {
+      t.style = v.find('.') != std::string_view::npos ? GoldenStyle::decimal : GoldenStyle::integer;
+      style_known = true;
+    }
+    t.values.push_back(value);
+  }
+  if (in.bad()) fail(ErrorCode::io, "{}: read error", file);
+  if (static_cast<long long>(t.values.size()) != expected) {
+    fail(ErrorCode::invalid_data, "{}: {} values, shape [{}] needs {}", file, t.values.size(),
+         fmt::join(t.shape, ", "), expected);
+  }
+  return t;
+}
+
+std::vector<int64_t> golden_integers(const GoldenTensor& t) {
+  std::vector<int64_t> out;
+  out.reserve(t.values.size());
+  for (std::size_t i = 0; i < t.values.size(); ++i) {
+    const double v = t.values[i];
+    if (v != std::floor(v) || std::fabs(v) > 9007199254740992.0) {
+      // Value i is on line i + 2 when the file has no blank lines.
+      fail(ErrorCode::invalid_data, "{}: value {} (line {}) = {} is not an integer", t.file.string(),
+           i, i + 2, v);
+    }
+    out.push_back(static_cast<int64_t>(v));
+  }
+  return out;
+}
+
+std::string format_dory_golden(const GoldenTensor& t) {
+  const bool decimal = t.style == GoldenStyle::decimal;
+  std::string out = fmt::format("# {} (shape [{}]),{}\n", t.name, fmt::join(t.shape, ", "),
+                                decimal ? "\\" : "");
+  for (double v : t.values) {
+    if (decimal) {
+      out += fmt::format("{:.3f},\\\n", v);
+    } else if (v == std::floor(v)) {
+      out += fmt::format("{},\n", static_cast<long long>(v));
+    } else {
+      out += fmt::format("{},\n", v);
+    }
+  }
+  return out;
+}
+
+void write_dory_golden(const std::filesystem::path& file, const GoldenTensor& t) {
+  write_file_atomic(file, format_dory_golden(t));
+}
+
+}  // namespace wren::formats

@@ -1,0 +1,149 @@
+// `wren verify MODEL.onnx --input FILE --golden DIR`: imports the model, runs
+// it on the untiled reference executor and compares every layer with DORY's
+// golden activations (golden layer i = out_layer{i}.txt = the graph's op i),
+// then the final outputs (and a Quantlab `output.txt` when present). Exits 0
+// only when everything matches; the last line is `N/N layers bit-exact`.
+#include <fmt/core.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "wren/base/error.h"
+#include "wren/formats/dory_golden.h"
+#include "wren/frontend/golden.h"
+#include "wren/frontend/import.h"
+#include "wren/ir/pass.h"
+#include "wren/ir/reference_executor.h"
+#include "wren/ir/text.h"
+
+namespace wren::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct VerifyOptions {
+  std::string model;
+  std::string input;
+  std::string golden;
+  std::string dump;
+  std::string dialect;
+  std::string print_after;
+};
+
+// Compares the network outputs with `output.txt` ([steering raw, sigmoid(collision)]),
+// the collision probability at the precision the file stores it with.
+bool check_output_file(const fs::path& file, const ir::Graph& g, const ir::TensorData& out) {
+  const formats::GoldenTensor golden = formats::read_dory_golden(file);
+  if (golden.values.size() != 2) {
+    fail(ErrorCode::invalid_data, "{}: {} values, expected 2 (steering, collision)", file.string(),
+         golden.values.size());
+  }
+  const int32_t steering = out.at(static_cast<std::size_t>(g.heads.steering_index));
+  const int32_t collision = out.at(static_cast<std::size_t>(g.heads.collision_index));
+  const double prob = g.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-static_cast<double>(collision)))
+                                                : static_cast<double>(collision);
+  const int decimals = golden.style == formats::GoldenStyle::integer ? 0 : 3;
+  const double stored = std::stod(fmt::format("{:.{}f}", prob, decimals));
+  const bool ok = golden.values[0] == steering && golden.values[1] == stored;
+  fmt::print("{}: steering {} (expected {}), {}(collision {}) = {:.6g} stored as {} (expected {}): {}\n",
+             file.filename().string(), steering, golden.values[0],
+             g.heads.collision_sigmoid ? "sigmoid" : "", collision, prob, stored,
+             golden.values[1], ok ? "match" : "MISMATCH");
+  return ok;
+}
+
+void run_verify(const VerifyOptions& o) {
+  frontend::ImportOptions options;
+  if (!o.dialect.empty()) options.dialect = ir::dialect_from_name(o.dialect);
+  const ir::PassHooks hooks = ir::print_after_hooks(o.print_after, frontend::import_pass_names());
+  const ir::Graph g = frontend::import_onnx(o.model, options, hooks);
+  const formats::GoldenTensor input_file = formats::read_dory_golden(o.input);
+  const ir::TensorData input = frontend::input_from_golden(input_file, g.tensor(g.input));
+  const std::vector<ir::TensorData> outputs = ir::run_reference(g, input);
+
+  const fs::path golden_dir = o.golden;
+  if (!fs::is_directory(golden_dir)) {
+    fail(ErrorCode::io, "{}: golden directory not found", golden_dir.string());
+  }
+  std::vector<formats::GoldenTensor> golden;
+  for (std::size_t i = 0; i < g.ops.size(); ++i) {
+    const fs::path file = golden_dir / fmt::format("out_layer{}.txt", i);
+    if (!fs::exists(file)) {
+      fail(ErrorCode::invalid_data, "{}: missing golden file for layer {} '{}' ({} layers)",
+           file.string(), i, g.ops[i].name, g.ops.size());
+    }
+    golden.push_back(formats::read_dory_golden(file));
+  }
+  if (!o.dump.empty()) {
+    fs::create_directories(o.dump);
+    for (std::size_t i = 0; i < g.ops.size(); ++i) {
+      formats::write_dory_golden(fs::path(o.dump) / fmt::format("out_layer{}.txt", i),
+                                 frontend::to_golden(outputs[i], golden[i].name, golden[i].style));
+    }
+  }
+
+  fmt::print("{} ({} dialect, {} layers) against {}\n", o.model, ir::dialect_name(g.dialect),
+             g.ops.size(), golden_dir.string());
+  fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n", "layer", "name", "op", "shape",
+             "elements", "mismatches", "first mismatch (h,w,c) expected/actual");
+  int exact = 0;
+  for (std::size_t i = 0; i < g.ops.size(); ++i) {
+    const auto& op = g.ops[i];
+    const frontend::LayerComparison c = frontend::compare_with_golden(outputs[i], golden[i]);
+    if (c.ok()) ++exact;
+    const std::string first =
+        c.ok() ? "-"
+               : fmt::format("({},{},{}) {}/{}", c.first_h, c.first_w, c.first_c, c.expected,
+                             c.actual);
+    fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n", i, op.name,
+               ir::op_type_name(op.type), ir::to_text(outputs[i].shape), c.elements, c.mismatches,
+               first);
+  }
+  bool outputs_ok = true;
+  if (!g.outputs.empty() && !g.ops.empty()) {
+    const ir::TensorData& out = outputs.back();
+    std::vector<int32_t> values;
+    for (long long k = 0; k < out.elements(); ++k) values.push_back(out.at(static_cast<std::size_t>(k)));
+    if (values.size() <= 16) {
+      fmt::print("final outputs: [{}] (golden {}: [{}])\n", fmt::join(values, ", "),
+                 fmt::format("out_layer{}.txt", g.ops.size() - 1),
+                 fmt::join(formats::golden_integers(golden.back()), ", "));
+    }
+    const fs::path output_file = golden_dir / "output.txt";
+    if (fs::exists(output_file) && g.ops.back().type == ir::OpType::linear && out.elements() >= 2) {
+      outputs_ok = check_output_file(output_file, g, out);
+    }
+  }
+  fmt::print("{}/{} layers bit-exact\n", exact, g.ops.size());
+  if (exact != static_cast<int>(g.ops.size()) || !outputs_ok) {
+    std::fflush(stdout);
+    fail(ErrorCode::mismatch, "{}: {} of {} layers differ from {}{}", o.model,
+         g.ops.size() - static_cast<std::size_t>(exact), g.ops.size(), golden_dir.string(),
+         outputs_ok ? "" : ", and the final outputs differ from output.txt");
+  }
+}
+
+}  // namespace
+
+void add_verify_command(CLI::App& app) {
+  auto opts = std::make_shared<VerifyOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "verify", "Run a model on the reference executor and compare every layer with golden files");
+  cmd->add_option("model", opts->model, "ONNX model (NEMO or Quantlab integer export)")->required();
+  cmd->add_option("--input", opts->input, "network input in DORY's format (input.txt)")->required();
+  cmd->add_option("--golden", opts->golden, "folder with out_layer{i}.txt (and output.txt)")
+      ->required();
+  cmd->add_option("--dump", opts->dump, "write every layer's output here, in DORY's format");
+  cmd->add_option("--dialect", opts->dialect, "force the dialect instead of detecting it")
+      ->check(CLI::IsMember({"nemo", "quantlab"}));
+  cmd->add_option("--print-after", opts->print_after,
+                  "print the IR's text form after this pass (import, infer-shapes, prune)");
+  cmd->callback([opts] { run_verify(*opts); });
+}
+
+}  // namespace wren::cli
