@@ -1,6 +1,7 @@
 #include "wren/runtime/cluster_team.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "wren/base/error.h"
 
@@ -118,7 +119,9 @@ void ClusterTeam::core_main(int core_id) {
       abort_barriers();
     }
     release_permit();
-    errors_[static_cast<size_t>(core_id)] = error;
+    // Moved, not copied: this thread must drop its reference before fork()
+    // can return (libstdc++ counts exception_ptr references invisibly to TSan).
+    errors_[static_cast<size_t>(core_id)] = std::move(error);
     // The release of this decrement (a read-modify-write chain ending in the
     // last core's) publishes errors_ to fork(), which reads remaining_ == 0.
     if (remaining_.fetch_sub(1) == 1) {

@@ -1,5 +1,7 @@
 #include "wren/runtime/dma.h"
 
+#include <utility>
+
 #include "wren/base/error.h"
 
 namespace wren::runtime {
@@ -92,7 +94,7 @@ void DmaEngine::worker_main() {
     {
       std::lock_guard lock(mutex_);
       if (error) {
-        failures_.emplace(next.id.value, error);
+        failures_.emplace(next.id.value, std::move(error));  // drop our reference here
       } else {
         counters_.add(next.transfer);
       }
