@@ -363,7 +363,7 @@ struct Coverage {
 };
 
 TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
-  constexpr int kCases = 280;
+  constexpr int kCases = 500;
   std::mt19937 rng(kSeed);
   Coverage coverage;
   for (int i = 0; i < kCases; ++i) {
@@ -392,7 +392,7 @@ TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
 }
 
 TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
-  constexpr int kCases = 70;
+  constexpr int kCases = 120;
   std::mt19937 rng(kSeed + 1);
   for (int i = 0; i < kCases; ++i) {
     const ConvCase c = random_conv(rng, shape_of(i));

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -28,6 +30,71 @@ inline constexpr std::byte kGuardByte{0xA5};
 
 using CoreKernel = std::function<void(const KernelCtx&)>;
 
+// A fixed set of host threads reused across runs (creating threads for every
+// one of thousands of kernel runs would dominate the suite's time). run()
+// blocks until every thread has finished its part.
+class HostPool {
+ public:
+  explicit HostPool(int threads) {
+    for (int t = 0; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
+  }
+  ~HostPool() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  HostPool(const HostPool&) = delete;
+  HostPool& operator=(const HostPool&) = delete;
+
+  int size() const { return static_cast<int>(workers_.size()); }
+
+  // Calls job(t) on the first `threads` workers, t = 0..threads-1.
+  void run(int threads, const std::function<void(int)>& job) {
+    std::unique_lock lock(mutex_);
+    job_ = &job;
+    active_ = threads;
+    pending_ = threads;
+    ++generation_;
+    wake_.notify_all();
+    done_.wait(lock, [this] { return pending_ == 0; });
+    job_ = nullptr;
+  }
+
+ private:
+  void work(int t) {
+    uint64_t seen = 0;
+    std::unique_lock lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      if (t >= active_) continue;
+      const std::function<void(int)>* job = job_;
+      lock.unlock();
+      (*job)(t);
+      lock.lock();
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::vector<std::thread> workers_;
+  const std::function<void(int)>* job_ = nullptr;
+  uint64_t generation_ = 0;
+  int active_ = 0, pending_ = 0;
+  bool stop_ = false;
+};
+
+// The pool every test of this binary shares: 8 threads, one per emulated core.
+inline HostPool& host_pool() {
+  static HostPool pool(8);
+  return pool;
+}
+
 // Runs cores 0..cores-1 of `kernel`; returns the number of corrupted guard
 // bytes around the cores' scratch slices (0 when every core stayed inside).
 inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_bytes, const CoreKernel& kernel) {
@@ -41,13 +108,9 @@ inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_by
     for (int c = 0; c < cores; ++c) run_core(c);
   } else {
     const int threads = host == HostThreads::two ? 2 : cores;
-    std::vector<std::thread> team;
-    for (int t = 0; t < threads; ++t) {
-      team.emplace_back([&, t] {
-        for (int c = t; c < cores; c += threads) run_core(c);
-      });
-    }
-    for (auto& th : team) th.join();
+    host_pool().run(threads, [&](int t) {
+      for (int c = t; c < cores; c += threads) run_core(c);
+    });
   }
   std::size_t corrupted = 0;
   for (int c = 0; c < cores; ++c) {
