@@ -1,2 +1,2 @@
-add_executable(wren_kernels_bench conv2d_bench.cpp)
+add_executable(wren_kernels_bench conv2d_bench.cpp other_bench.cpp)
 target_link_libraries(wren_kernels_bench PRIVATE wren_kernels benchmark::benchmark Threads::Threads wren_warnings)
