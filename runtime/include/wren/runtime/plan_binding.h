@@ -2,7 +2,8 @@
 // that the run phase executes without further checks and without allocation.
 //
 //   LoadedPlan plan = load_plan_file("net.wplan");   // flatbuffers Verifier, id, version
-//   BoundPlan bound = bind_plan(plan, {.cores = 8});  // every offset, size and id checked
+//   Memories mem(plan_arena_sizes(plan));
+//   BoundPlan bound = bind_plan(plan, {.cores = 8}, mem);  // every offset, size and id checked
 //
 // What bind_plan() proves (anything else is a one-line Error(invalid_plan)
 // naming the node, tile and field):
@@ -130,6 +131,11 @@ struct BoundPlan {
   std::vector<uint8_t> weights;  // the plan's weights blob
 };
 
-BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options);
+// The target's arena sizes, bounded so that a corrupt plan cannot make the
+// host allocate gigabytes (L1 <= 16 MiB, L2 <= 64 MiB, L3 <= 256 MiB).
+ArenaSizes plan_arena_sizes(const LoadedPlan& plan);
+
+// `memories` must have plan_arena_sizes(plan); transfers are checked against it.
+BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Memories& memories);
 
 }  // namespace wren::runtime
