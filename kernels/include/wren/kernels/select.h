@@ -12,6 +12,9 @@ namespace wren::kernels {
 bool is_pointwise(const Conv2dParams& p);  // 1x1, groups 1, no padding
 bool is_depthwise(const Conv2dParams& p);  // groups == in_c == out_c
 // More output channels than rows to share among `cores`: split channels.
+// Precisely: each core keeps at least 8 channels (two 4-channel blocks, so
+// the im2col every core repeats is amortised) and the channel split leaves
+// less imbalance than the row split, n / (cores * ceil(n / cores)) compared.
 bool prefers_channel_split(const Conv2dParams& p, int cores);
 
 // Whether convolution variant `id` can run `p` (pointwise and depthwise

@@ -1,0 +1,58 @@
+// Host-optimised dense convolution for the runtime's `fast` mode: the same
+// bits as conv2d_ref, computed with AVX-512 VNNI (vpdpbusd), AVX2 or portable
+// code, chosen at run time from what the CPU supports.
+//
+//   PackedConv2d packed = pack_conv2d(p, weights_ohwi, best_isa());   // once, at bind
+//   std::vector<std::byte> scratch(cores * host_conv2d_scratch_bytes(packed));
+//   team.fork([&](int core) { host_conv2d({core, cores, slice(core)}, packed, data); });
+//
+// Method: per core a block of 8 output pixels is unfolded (im2col) into
+// unsigned bytes; weights are repacked as [out_c / 16][K / 4][16][4] so that
+// one vpdpbusd multiplies 4 input bytes of a pixel with 4 weights of 16
+// output channels; an 8 pixel x 32 channel block keeps 16 accumulators.
+// vpdpbusd multiplies unsigned by signed bytes: int8 inputs are stored as
+// x + 128 (padding as 128, the offset image of zero) and the exact
+// correction -128 * sum(w[o]) is added per output channel. All sums are
+// exact in int32 (validate_conv2d bounds the window), so every ISA gives the
+// reference's bits; requantization is kernels::requantize, then the
+// saturating store of conv2d_ref.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "wren/kernels/conv2d.h"
+
+namespace wren::kernels::host {
+
+enum class Isa : uint8_t { portable, avx2, avx512_vnni };
+const char* isa_name(Isa isa);
+// The fastest ISA this CPU supports (__builtin_cpu_supports).
+Isa best_isa();
+bool isa_supported(Isa isa);
+
+// Dense convolutions (groups == 1) of any kernel, stride and padding.
+bool host_conv2d_supports(const Conv2dParams& p);
+
+struct PackedConv2d {
+  Conv2dParams params;
+  Isa isa = Isa::portable;
+  int k = 0;       // window length k_h * k_w * in_c
+  int k4 = 0;      // k rounded up to a multiple of 4
+  int oc_pad = 0;  // out_c rounded up to a multiple of 16
+  std::vector<int8_t> weights;  // [oc_pad / 16][k4 / 4][16][4], zero padded
+  std::vector<int32_t> weight_sums;  // per output channel, for the int8-input offset
+};
+
+// Throws Error(internal) when `p` is not supported or `isa` is not available.
+PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa isa);
+
+// Scratch bytes one core needs (a multiple of 64).
+std::size_t host_conv2d_scratch_bytes(const PackedConv2d& packed);
+
+// Computes the output rows split_range(out_h, core, cores) gives this core.
+// d.weights is ignored (the packed copy is used); d.acc_in is honoured.
+void host_conv2d(const KernelCtx& ctx, const PackedConv2d& packed, const Conv2dData& d);
+
+}  // namespace wren::kernels::host

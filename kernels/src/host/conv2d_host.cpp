@@ -1,0 +1,246 @@
+// Host convolution: im2col of 8 pixels, packed weights, one inner loop per
+// ISA. The inner loops are the only ISA-specific code; im2col, packing and
+// the epilogue are shared, so all ISAs compute the same sums.
+#include "wren/kernels/host/conv2d_host.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "../kernel_common.h"
+#include "wren/kernels/parallel_split.h"
+
+namespace wren::kernels::host {
+namespace {
+
+constexpr int kPixels = 8;     // pixels per block
+constexpr int kLanes = 16;     // output channels per packed block
+constexpr int kMaxBlocks = 2;  // packed blocks per inner-loop call (32 channels)
+
+// acc[p][j * 16 + lane] for pixel p, packed block j of the pair.
+struct Acc {
+  alignas(64) int32_t v[kPixels][kMaxBlocks * kLanes];
+};
+
+// Portable inner loop (also the AVX2 body: compiled again for AVX2 below,
+// where GCC vectorises it). Sums wrap modulo 2^32 like vpdpbusd.
+[[gnu::always_inline]] inline void dot_block_generic(const uint8_t* col, int k4, const int8_t* w,
+                                                     int blocks, Acc& acc) {
+  const std::size_t block_stride = static_cast<std::size_t>(k4) * kLanes;
+  for (int p = 0; p < kPixels; ++p) {
+    const uint8_t* x = col + static_cast<std::size_t>(p) * k4;
+    for (int j = 0; j < blocks; ++j) {
+      const int8_t* wb = w + j * block_stride;
+      uint32_t sum[kLanes] = {};
+      for (int s = 0; s < k4 / 4; ++s) {
+        const int8_t* ws = wb + static_cast<std::size_t>(s) * kLanes * 4;
+        for (int lane = 0; lane < kLanes; ++lane) {
+          uint32_t t = 0;
+          for (int q = 0; q < 4; ++q) {
+            t += static_cast<uint32_t>(static_cast<int32_t>(x[s * 4 + q]) * ws[lane * 4 + q]);
+          }
+          sum[lane] += t;
+        }
+      }
+      for (int lane = 0; lane < kLanes; ++lane) acc.v[p][j * kLanes + lane] = static_cast<int32_t>(sum[lane]);
+    }
+  }
+}
+
+void dot_block_portable(const uint8_t* col, int k4, const int8_t* w, int blocks, Acc& acc) {
+  dot_block_generic(col, k4, w, blocks, acc);
+}
+
+__attribute__((target("avx2,fma"))) void dot_block_avx2(const uint8_t* col, int k4, const int8_t* w,
+                                                         int blocks, Acc& acc) {
+  dot_block_generic(col, k4, w, blocks, acc);
+}
+
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const uint8_t* col, int k4,
+                                                                            const int8_t* w, int blocks,
+                                                                            Acc& acc) {
+  const std::size_t block_stride = static_cast<std::size_t>(k4) * kLanes;
+  const int steps = k4 / 4;
+  if (blocks == 2) {
+    __m512i a[kPixels][2];
+    for (int p = 0; p < kPixels; ++p) a[p][0] = a[p][1] = _mm512_setzero_si512();
+    const int8_t* w0 = w;
+    const int8_t* w1 = w + block_stride;
+    for (int s = 0; s < steps; ++s) {
+      const __m512i v0 = _mm512_load_si512(w0 + static_cast<std::size_t>(s) * 64);
+      const __m512i v1 = _mm512_load_si512(w1 + static_cast<std::size_t>(s) * 64);
+      for (int p = 0; p < kPixels; ++p) {
+        int32_t x;
+        std::memcpy(&x, col + static_cast<std::size_t>(p) * k4 + s * 4, 4);
+        const __m512i b = _mm512_set1_epi32(x);
+        a[p][0] = _mm512_dpbusd_epi32(a[p][0], b, v0);
+        a[p][1] = _mm512_dpbusd_epi32(a[p][1], b, v1);
+      }
+    }
+    for (int p = 0; p < kPixels; ++p) {
+      _mm512_store_si512(acc.v[p], a[p][0]);
+      _mm512_store_si512(acc.v[p] + kLanes, a[p][1]);
+    }
+  } else {
+    __m512i a[kPixels];
+    for (int p = 0; p < kPixels; ++p) a[p] = _mm512_setzero_si512();
+    for (int s = 0; s < steps; ++s) {
+      const __m512i v0 = _mm512_load_si512(w + static_cast<std::size_t>(s) * 64);
+      for (int p = 0; p < kPixels; ++p) {
+        int32_t x;
+        std::memcpy(&x, col + static_cast<std::size_t>(p) * k4 + s * 4, 4);
+        a[p] = _mm512_dpbusd_epi32(a[p], _mm512_set1_epi32(x), v0);
+      }
+    }
+    for (int p = 0; p < kPixels; ++p) _mm512_store_si512(acc.v[p], a[p]);
+  }
+}
+
+using DotFn = void (*)(const uint8_t*, int, const int8_t*, int, Acc&);
+
+DotFn dot_function(Isa isa) {
+  switch (isa) {
+    case Isa::avx512_vnni: return dot_block_vnni;
+    case Isa::avx2: return dot_block_avx2;
+    case Isa::portable: break;
+  }
+  return dot_block_portable;
+}
+
+std::size_t col_bytes(const PackedConv2d& pk) { return static_cast<std::size_t>(kPixels) * pk.k4; }
+
+// Unfolds pixel (oy, ox) into k4 unsigned bytes: x (u8) or x + 128 (i8),
+// padding as the image of zero, the k..k4 tail as 0 (its weights are 0).
+template <class T>
+void unfold_pixel(const PackedConv2d& pk, const T* in, int oy, int ox, uint8_t* dst) {
+  const Conv2dParams& p = pk.params;
+  constexpr bool is_signed = std::is_same_v<T, int8_t>;
+  const uint8_t pad = is_signed ? 0x80 : 0x00;
+  const std::size_t run = static_cast<std::size_t>(p.in_c);
+  for (int ky = 0; ky < p.k_h; ++ky) {
+    const int iy = oy * p.stride_h + ky - p.pad_top;
+    for (int kx = 0; kx < p.k_w; ++kx) {
+      const int ix = ox * p.stride_w + kx - p.pad_left;
+      if (iy < 0 || iy >= p.in_h || ix < 0 || ix >= p.in_w) {
+        std::memset(dst, pad, run);
+      } else {
+        const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c;
+        if constexpr (is_signed) {
+          for (std::size_t i = 0; i < run; ++i) dst[i] = static_cast<uint8_t>(src[i]) ^ 0x80;
+        } else {
+          std::memcpy(dst, src, run);
+        }
+      }
+      dst += run;
+    }
+  }
+  std::memset(dst, 0, static_cast<std::size_t>(pk.k4 - pk.k));
+}
+
+template <class T>
+void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d, Range rows) {
+  const Conv2dParams& p = pk.params;
+  const T* in = static_cast<const T*>(d.in);
+  uint8_t* col = reinterpret_cast<uint8_t*>(ctx.scratch.data());
+  const DotFn dot = dot_function(pk.isa);
+  const detail::OutputStore store{p.out_type, d.rq, d.out};
+  const bool offset = std::is_same_v<T, int8_t>;
+  const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
+  const int n_blocks = pk.oc_pad / kLanes;
+  std::memset(col, 0, col_bytes(pk));
+  Acc acc;
+  for (int oy = rows.begin; oy < rows.end; ++oy) {
+    for (int ox0 = 0; ox0 < p.out_w; ox0 += kPixels) {
+      const int n_pix = std::min(kPixels, p.out_w - ox0);
+      for (int q = 0; q < n_pix; ++q) unfold_pixel(pk, in, oy, ox0 + q, col + static_cast<std::size_t>(q) * pk.k4);
+      for (int b = 0; b < n_blocks; b += kMaxBlocks) {
+        const int blocks = std::min(kMaxBlocks, n_blocks - b);
+        dot(col, pk.k4, pk.weights.data() + b * block_stride, blocks, acc);
+        const int o_begin = b * kLanes;
+        const int o_end = std::min(p.out_c, (b + blocks) * kLanes);
+        for (int q = 0; q < n_pix; ++q) {
+          const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
+          for (int o = o_begin; o < o_end; ++o) {
+            int32_t sum = acc.v[q][o - o_begin];
+            if (offset) sum = detail::wrap_add(sum, -static_cast<int32_t>(static_cast<uint32_t>(pk.weight_sums[o]) * 128u));
+            if (d.acc_in) sum = detail::wrap_add(d.acc_in[base + o], sum);
+            store(base + o, sum, o);
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::portable: return "portable";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512_vnni: return "avx512_vnni";
+  }
+  return "unknown";
+}
+
+bool isa_supported(Isa isa) {
+  switch (isa) {
+    case Isa::portable: return true;
+    case Isa::avx2: return __builtin_cpu_supports("avx2");
+    case Isa::avx512_vnni:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512vnni");
+  }
+  return false;
+}
+
+Isa best_isa() {
+  if (isa_supported(Isa::avx512_vnni)) return Isa::avx512_vnni;
+  if (isa_supported(Isa::avx2)) return Isa::avx2;
+  return Isa::portable;
+}
+
+bool host_conv2d_supports(const Conv2dParams& p) {
+  return p.groups == 1 && (p.in_type == DType::u8 || p.in_type == DType::i8) && validate_conv2d(p).empty();
+}
+
+PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa isa) {
+  // Callers check these at bind time; kernels have no error channel of their own.
+  if (!host_conv2d_supports(p) || !isa_supported(isa) || weights_ohwi == nullptr) {
+    throw std::logic_error("pack_conv2d: unsupported convolution or ISA");
+  }
+  PackedConv2d pk;
+  pk.params = p;
+  pk.isa = isa;
+  pk.k = p.k_h * p.k_w * p.in_c;
+  pk.k4 = (pk.k + 3) / 4 * 4;
+  pk.oc_pad = (p.out_c + kLanes - 1) / kLanes * kLanes;
+  pk.weights.assign(static_cast<std::size_t>(pk.oc_pad) * pk.k4, 0);
+  pk.weight_sums.assign(static_cast<std::size_t>(p.out_c), 0);
+  for (int o = 0; o < p.out_c; ++o) {
+    const int8_t* src = weights_ohwi + static_cast<std::size_t>(o) * pk.k;
+    int8_t* block = pk.weights.data() + static_cast<std::size_t>(o / kLanes) * pk.k4 * kLanes;
+    int32_t sum = 0;
+    for (int i = 0; i < pk.k; ++i) {
+      block[(static_cast<std::size_t>(i / 4) * kLanes + o % kLanes) * 4 + i % 4] = src[i];
+      sum += src[i];
+    }
+    pk.weight_sums[static_cast<std::size_t>(o)] = sum;
+  }
+  return pk;
+}
+
+std::size_t host_conv2d_scratch_bytes(const PackedConv2d& packed) {
+  return (col_bytes(packed) + 63) / 64 * 64;
+}
+
+void host_conv2d(const KernelCtx& ctx, const PackedConv2d& packed, const Conv2dData& d) {
+  const Range rows = split_range(packed.params.out_h, ctx.core_id, ctx.num_cores);
+  if (rows.empty()) return;
+  detail::with_input_type(packed.params.in_type,
+                          [&]<class T>() { run_rows<T>(ctx, packed, d, rows); });
+}
+
+}  // namespace wren::kernels::host
