@@ -1,8 +1,9 @@
-# Target description, cycle model, tiler, memory planner and plan writer.
+# Target description, cycle model, tiler, memory planner, plan writer and report.
 file(GLOB WREN_BACKEND_SRC CONFIGURE_DEPENDS src/*.cpp)
-if(WREN_BACKEND_SRC)
-  add_library(wren_backend ${WREN_BACKEND_SRC})
-else()
-  add_library(wren_backend INTERFACE)
-endif()
-target_include_directories(wren_backend INTERFACE include)
+add_library(wren_backend ${WREN_BACKEND_SRC})
+target_include_directories(wren_backend PUBLIC include)
+target_compile_definitions(wren_backend PRIVATE WREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(wren_backend
+  PUBLIC wren_ir wren_kernels wren_base wren_schema
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opencv_core opencv_imgproc
+          opencv_imgcodecs wren_warnings)

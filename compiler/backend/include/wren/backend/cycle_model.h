@@ -1,0 +1,75 @@
+// The cycle model (GUIDE §6): cluster cycles of one kernel call on one tile,
+// of one DMA transfer, of a double-buffered tile pipeline and of a network.
+// All coefficients come from the Target (models/targets/gap8.toml); the
+// structure follows PULP-NN: each core takes its split_range() share of the
+// split dimension, the slowest core sets the time, plus fork and barrier.
+//
+// Convolution (im2col variants), per core with P pixels and C channels:
+//   im2col   P * (K * im2col_cycles_per_byte + im2col_pixel_cycles)
+//   blocks   (P/2) * (C/4) * (S * block_step + tailK * 8 * k_tail + block_epilogue)
+//   + leftover channels (C % 4) and a leftover pixel (P % 2) at their own rates,
+// with K = k_h * k_w * in_c_per_group, S = K / 4 sdotp steps, tailK = K % 4.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "wren/backend/target.h"
+#include "wren/kernels/add.h"
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/kernel_id.h"
+#include "wren/kernels/linear.h"
+#include "wren/kernels/pool.h"
+
+namespace wren::backend {
+
+enum class MemLevel : uint8_t { l1 = 0, l2 = 1, l3 = 2 };
+
+// The plan's DMA transfer (schema DmaTransfer): count_2 x count_1 runs of
+// inner_bytes, offsets absolute in each level's arena.
+struct Transfer {
+  MemLevel src_level = MemLevel::l2;
+  uint32_t src_offset = 0;
+  MemLevel dst_level = MemLevel::l1;
+  uint32_t dst_offset = 0;
+  uint32_t inner_bytes = 0;
+  uint32_t count_1 = 1;
+  uint32_t src_stride_1 = 0;
+  uint32_t dst_stride_1 = 0;
+  uint32_t count_2 = 1;
+  uint32_t src_stride_2 = 0;
+  uint32_t dst_stride_2 = 0;
+
+  uint64_t bytes() const { return uint64_t{inner_bytes} * count_1 * count_2; }
+  uint64_t rows() const { return uint64_t{count_1} * count_2; }
+};
+
+// setup + (rows - 1) * row_cycles + bytes / bandwidth (a 1-D copy has one row).
+double transfer_cycles(const DmaCost& cost, const Transfer& t);
+
+// Compute cycles of one kernel call; `with_acc_in` adds reading partial sums.
+double conv2d_cycles(const Target& target, kernels::KernelId kernel, const kernels::Conv2dParams& p,
+                     bool with_acc_in);
+double pool_cycles(const Target& target, const kernels::Pool2dParams& p);
+double add_cycles(const Target& target, const kernels::AddParams& p);
+double linear_cycles(const Target& target, const kernels::LinearParams& p);
+
+struct TileTime {
+  double compute = 0;
+  double dma_in = 0;   // transfers issued for this tile (0 when its data is resident)
+  double dma_out = 0;
+};
+
+// Double-buffered pipeline over tiles in execution order, one DMA engine:
+//   dma_in[0] + sum_i max(compute[i], dma_in[i+1] + dma_out[i-1]) + dma_out[last].
+// A single tile is dma_in + compute + dma_out.
+double pipeline_cycles(std::span<const TileTime> tiles);
+
+// Single-buffered tiles: every transfer waits for the previous compute.
+double serial_cycles(std::span<const TileTime> tiles);
+
+// Network time with L3 -> L2 weight prefetch overlapped with the previous node:
+//   l3[0] + sum_i max(node[i], l3[i+1]).
+double network_cycles(std::span<const double> node_cycles, std::span<const double> l3_prefetch_cycles);
+
+}  // namespace wren::backend

@@ -1,0 +1,101 @@
+// Kernel parameters <-> their plan tables, field by field, so that the
+// compiler writes and the runtime reads exactly wren::kernels::*Params.
+#pragma once
+
+#include "wren/kernels/add.h"
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/linear.h"
+#include "wren/kernels/pool.h"
+#include "wren/schema/plan_generated.h"
+
+namespace wren::plan_params {
+
+inline kernels::DType to_kernel(fb::DType t) { return static_cast<kernels::DType>(t); }
+inline fb::DType to_fb(kernels::DType t) { return static_cast<fb::DType>(t); }
+
+inline kernels::Conv2dParams to_kernel(const fb::Conv2dParams& f) {
+  kernels::Conv2dParams p;
+  p.in_h = f.in_h(), p.in_w = f.in_w(), p.in_c = f.in_c();
+  p.out_h = f.out_h(), p.out_w = f.out_w(), p.out_c = f.out_c();
+  p.k_h = f.k_h(), p.k_w = f.k_w(), p.stride_h = f.stride_h(), p.stride_w = f.stride_w();
+  p.pad_top = f.pad_top(), p.pad_left = f.pad_left(), p.pad_bottom = f.pad_bottom();
+  p.pad_right = f.pad_right(), p.groups = f.groups();
+  p.in_type = to_kernel(f.in_type()), p.out_type = to_kernel(f.out_type());
+  return p;
+}
+
+inline kernels::Pool2dParams to_kernel(const fb::Pool2dParams& f) {
+  kernels::Pool2dParams p;
+  p.in_h = f.in_h(), p.in_w = f.in_w(), p.c = f.c(), p.out_h = f.out_h(), p.out_w = f.out_w();
+  p.k_h = f.k_h(), p.k_w = f.k_w(), p.stride_h = f.stride_h(), p.stride_w = f.stride_w();
+  p.pad_top = f.pad_top(), p.pad_left = f.pad_left(), p.pad_bottom = f.pad_bottom();
+  p.pad_right = f.pad_right();
+  p.in_type = to_kernel(f.in_type()), p.out_type = to_kernel(f.out_type());
+  return p;
+}
+
+inline kernels::AddRequant to_kernel(const fb::AddRequant* f) {
+  if (f == nullptr) return {};
+  return kernels::AddRequant{f->enabled(), f->mul(), f->add(), f->shift()};
+}
+
+inline kernels::AddParams to_kernel(const fb::AddParams& f) {
+  kernels::AddParams p;
+  p.pixels = f.pixels(), p.c = f.c();
+  p.in1_type = to_kernel(f.in1_type()), p.in2_type = to_kernel(f.in2_type());
+  p.out_type = to_kernel(f.out_type());
+  p.in1 = to_kernel(f.in1()), p.in2 = to_kernel(f.in2()), p.out = to_kernel(f.out());
+  p.lo = f.lo(), p.hi = f.hi();
+  return p;
+}
+
+inline kernels::LinearParams to_kernel(const fb::LinearParams& f) {
+  kernels::LinearParams p;
+  p.in_features = f.in_features(), p.out_features = f.out_features();
+  p.in_type = to_kernel(f.in_type()), p.out_type = to_kernel(f.out_type());
+  return p;
+}
+
+inline fb::Conv2dParamsT to_fb(const kernels::Conv2dParams& p) {
+  fb::Conv2dParamsT f;
+  f.in_h = p.in_h, f.in_w = p.in_w, f.in_c = p.in_c, f.out_h = p.out_h, f.out_w = p.out_w;
+  f.out_c = p.out_c, f.k_h = p.k_h, f.k_w = p.k_w, f.stride_h = p.stride_h, f.stride_w = p.stride_w;
+  f.pad_top = p.pad_top, f.pad_left = p.pad_left, f.pad_bottom = p.pad_bottom;
+  f.pad_right = p.pad_right, f.groups = p.groups;
+  f.in_type = to_fb(p.in_type), f.out_type = to_fb(p.out_type);
+  return f;
+}
+
+inline fb::Pool2dParamsT to_fb(const kernels::Pool2dParams& p) {
+  fb::Pool2dParamsT f;
+  f.in_h = p.in_h, f.in_w = p.in_w, f.c = p.c, f.out_h = p.out_h, f.out_w = p.out_w;
+  f.k_h = p.k_h, f.k_w = p.k_w, f.stride_h = p.stride_h, f.stride_w = p.stride_w;
+  f.pad_top = p.pad_top, f.pad_left = p.pad_left, f.pad_bottom = p.pad_bottom;
+  f.pad_right = p.pad_right;
+  f.in_type = to_fb(p.in_type), f.out_type = to_fb(p.out_type);
+  return f;
+}
+
+inline fb::AddRequant to_fb(const kernels::AddRequant& r) {
+  return fb::AddRequant(r.enabled, r.shift, r.mul, r.add);
+}
+
+inline fb::AddParamsT to_fb(const kernels::AddParams& p) {
+  fb::AddParamsT f;
+  f.pixels = p.pixels, f.c = p.c;
+  f.in1_type = to_fb(p.in1_type), f.in2_type = to_fb(p.in2_type), f.out_type = to_fb(p.out_type);
+  f.in1 = std::make_unique<fb::AddRequant>(to_fb(p.in1));
+  f.in2 = std::make_unique<fb::AddRequant>(to_fb(p.in2));
+  f.out = std::make_unique<fb::AddRequant>(to_fb(p.out));
+  f.lo = p.lo, f.hi = p.hi;
+  return f;
+}
+
+inline fb::LinearParamsT to_fb(const kernels::LinearParams& p) {
+  fb::LinearParamsT f;
+  f.in_features = p.in_features, f.out_features = p.out_features;
+  f.in_type = to_fb(p.in_type), f.out_type = to_fb(p.out_type);
+  return f;
+}
+
+}  // namespace wren::plan_params

@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "wren/backend/target.h"
+#include "wren/base/error.h"
+
+namespace wren::backend {
+namespace {
+
+std::string default_text() {
+  std::ifstream in(std::filesystem::path(WREN_TEST_SOURCE_DIR) / "models/targets/gap8.toml");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Replaces the first line starting with `key =` by `replacement` (or drops it).
+std::string with_line(std::string text, const std::string& key, const std::string& replacement) {
+  const std::size_t at = text.find("\n" + key + " =");
+  EXPECT_NE(at, std::string::npos) << key;
+  const std::size_t end = text.find('\n', at + 1);
+  return text.substr(0, at + 1) + replacement + text.substr(end);
+}
+
+TEST(Target, DefaultDescriptionLoads) {
+  const Target t = load_default_target();
+  EXPECT_EQ(t.name, "gap8");
+  EXPECT_EQ(t.cores, 8);
+  EXPECT_DOUBLE_EQ(t.cluster_hz, 175e6);
+  EXPECT_DOUBLE_EQ(t.fc_hz, 250e6);
+  EXPECT_EQ(t.l1_bytes, 64000u);
+  // GUIDE §2: 64000 - 3500 - 7 * 3400.
+  EXPECT_EQ(t.l1_budget_bytes, 64000u - 3500u - 7u * 3400u);
+  EXPECT_EQ(t.l2_bytes, 512u * 1024u);
+  EXPECT_LT(t.l2_reserved_bytes, t.l2_bytes);
+  EXPECT_EQ(t.l3_bytes, 8u * 1024u * 1024u);
+  EXPECT_GT(t.l2_l1.bytes_per_cycle, t.l3_l2.bytes_per_cycle);
+  EXPECT_FALSE(t.toml_text.empty());
+}
+
+TEST(Target, MissingKeyNamesFileAndKey) {
+  const std::string text = with_line(default_text(), "block_step_cycles", "");
+  try {
+    parse_target(text, "my.toml");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::invalid_config);
+    EXPECT_NE(std::string(e.what()).find("my.toml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cost.block_step_cycles"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Target, RejectsBadValues) {
+  const auto code_of = [](const std::string& text) {
+    try {
+      parse_target(text, "t.toml");
+    } catch (const Error& e) {
+      return e.code();
+    }
+    return ErrorCode::internal;
+  };
+  EXPECT_EQ(code_of(with_line(default_text(), "cores", "cores = 0")), ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "cores", "cores = \"eight\"")), ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "tile_budget_bytes", "tile_budget_bytes = 60000")),
+            ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "alignment_bytes", "alignment_bytes = 6")),
+            ErrorCode::invalid_config);
+  EXPECT_EQ(code_of("[target\nname = 1"), ErrorCode::invalid_config);
+  try {
+    load_target("/nonexistent/gap8.toml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::io);
+  }
+}
+
+TEST(Target, L1BudgetOverride) {
+  Target t = load_default_target();
+  set_l1_budget(t, 16000);
+  EXPECT_EQ(t.l1_budget_bytes, 16000u);
+  EXPECT_THROW(set_l1_budget(t, 0), Error);
+  EXPECT_THROW(set_l1_budget(t, 64000), Error);  // no room for the stacks
+}
+
+}  // namespace
+}  // namespace wren::backend
