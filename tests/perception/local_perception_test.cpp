@@ -35,6 +35,14 @@ TEST(GaussianKernel, Q15WeightsSumToOneAndAreSymmetric) {
   }
 }
 
+TEST(GaussianKernel, Sigma1WeightsAreTheDocumentedOnes) {
+  // Computed independently (Python: round(exp(-(dy²+dx²)/2) / Σ · 32768)).
+  const GaussianKernelQ15 expected = {97,   436, 719,  436,  97,   436, 1954, 3222, 1954,
+                                      436,  719, 3222, 5312, 3222, 719, 436,  1954, 3222,
+                                      1954, 436, 97,   436,  719,  436, 97};
+  EXPECT_EQ(gaussian_kernel_q15(1.0f), expected);
+}
+
 TEST(GaussianKernel, WeightsRoundTheNormalisedGaussian) {
   const double sigma = 1.0;
   double total = 0.0;
