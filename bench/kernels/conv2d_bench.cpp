@@ -1,17 +1,19 @@
 // Convolution throughput on the PULP-Dronet layer shapes, in MAC/s, for the
 // reference and each optimised variant at several core counts. "threads"
-// runs every core's share on its own std::thread (the host has fewer cores
-// than the cluster, so this shows the split's overhead and balance, not
-// GAP8 speed); "serial" runs all shares one after the other on one thread.
+// runs every core's share on its own thread of a persistent host team (the
+// host has fewer cores than the cluster, so this shows the split's overhead
+// and balance, not GAP8 speed); "serial" runs all shares one after the other
+// on one thread.
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "host_pool.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/select.h"
@@ -96,12 +98,11 @@ void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores
   std::vector<std::vector<std::byte>> scratch(cores, std::vector<std::byte>(scratch_bytes));
   const Conv2dData d = b.data();
   auto run_core = [&](int core) { fn(KernelCtx{core, cores, scratch[core]}, p, d); };
+  testing::HostPool team(cores);
+  const std::function<void(int)> job = run_core;
   for (auto _ : state) {
     if (threads) {
-      std::vector<std::thread> team;
-      team.reserve(cores);
-      for (int c = 0; c < cores; ++c) team.emplace_back(run_core, c);
-      for (auto& t : team) t.join();
+      team.run(cores, job);
     } else {
       for (int c = 0; c < cores; ++c) run_core(c);
     }
