@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "wren/base/error.h"
+#include "wren/kernels/parallel_split.h"
 
 namespace wren::runtime {
 namespace {
@@ -67,18 +68,15 @@ int ClusterTeam::core_of_this_thread() const {
   return -1;
 }
 
-void ClusterTeam::fork(CoreFunction fn) {
-  if (core_of_this_thread() >= 0) {
-    fail(ErrorCode::internal, "cluster: fork() called from a forked function");
-  }
-  std::lock_guard serial(caller_mutex_);
+void ClusterTeam::start_fork(const CoreFunction& fn, int cores_to_wake, bool independent) {
   // No core runs now: the previous fork joined. Everything written here is
   // published to each core by its slot mutex.
   job_ = &fn;
+  independent_ = independent;
   errors_.fill(nullptr);
   arrived_.store(0);
-  remaining_.store(num_cores_);
-  for (int core = 0; core < num_cores_; ++core) {
+  remaining_.store(cores_to_wake);
+  for (int core = 0; core < cores_to_wake; ++core) {
     CoreSlot& slot = slots_[static_cast<size_t>(core)];
     {
       std::lock_guard lock(slot.mutex);
@@ -87,6 +85,9 @@ void ClusterTeam::fork(CoreFunction fn) {
     }
     slot.cv.notify_one();
   }
+}
+
+void ClusterTeam::join_fork() {
   {
     std::unique_lock lock(join_mutex_);
     join_cv_.wait(lock, [this] { return remaining_.load() == 0; });
@@ -95,6 +96,48 @@ void ClusterTeam::fork(CoreFunction fn) {
   forks_.fetch_add(1);
   for (const auto& error : errors_) {
     if (error) std::rethrow_exception(error);
+  }
+}
+
+void ClusterTeam::check_not_nested(const char* what) const {
+  if (core_of_this_thread() >= 0 || forking_thread_.load() == std::this_thread::get_id()) {
+    fail(ErrorCode::internal, "cluster: {}() called from a forked function", what);
+  }
+}
+
+void ClusterTeam::fork(CoreFunction fn) {
+  check_not_nested("fork");
+  std::lock_guard serial(caller_mutex_);
+  start_fork(fn, num_cores_, false);
+  join_fork();
+}
+
+void ClusterTeam::fork_independent(CoreFunction fn) {
+  check_not_nested("fork_independent");
+  std::lock_guard serial(caller_mutex_);
+  // This thread runs the first block of cores, so it counts as forked.
+  struct Owner {
+    std::atomic<std::thread::id>& id;
+    explicit Owner(std::atomic<std::thread::id>& i) : id(i) {
+      id.store(std::this_thread::get_id());
+    }
+    ~Owner() { id.store(std::thread::id{}); }
+  } owner(forking_thread_);
+  // Runner 0 is this thread; the threads of cores 0.. run blocks 1..
+  const int runners = host_threads_;
+  start_fork(fn, runners - 1, true);
+  run_block(0, runners);
+  join_fork();
+}
+
+void ClusterTeam::run_block(int runner, int runners) {
+  const kernels::Range block = kernels::split_range(num_cores_, runner, runners);
+  for (int core = block.begin; core < block.end; ++core) {
+    try {
+      (*job_)(core);
+    } catch (...) {
+      errors_[static_cast<size_t>(core)] = std::current_exception();
+    }
   }
 }
 
@@ -107,21 +150,27 @@ void ClusterTeam::core_main(int core_id) {
       slot.cv.wait(lock, [&] { return slot.stopping || slot.fork_generation != seen_generation; });
       if (slot.stopping) return;
       seen_generation = slot.fork_generation;
+      slot.independent = independent_;
     }
-    std::exception_ptr error;
-    acquire_permit();
-    try {
-      (*job_)(core_id);
-    } catch (const BarrierAborted&) {
-      // Another core failed; its exception is the one reported.
-    } catch (...) {
-      error = std::current_exception();
-      abort_barriers();
+    if (slot.independent) {
+      // Cores 1..runners-1 woke as runners; runner 0 is the caller.
+      run_block(core_id + 1, host_threads_);
+    } else {
+      std::exception_ptr error;
+      acquire_permit();
+      try {
+        (*job_)(core_id);
+      } catch (const BarrierAborted&) {
+        // Another core failed; its exception is the one reported.
+      } catch (...) {
+        error = std::current_exception();
+        abort_barriers();
+      }
+      release_permit();
+      // Moved, not copied: this thread must drop its reference before fork()
+      // can return (libstdc++ counts exception_ptr references invisibly to TSan).
+      errors_[static_cast<size_t>(core_id)] = std::move(error);
     }
-    release_permit();
-    // Moved, not copied: this thread must drop its reference before fork()
-    // can return (libstdc++ counts exception_ptr references invisibly to TSan).
-    errors_[static_cast<size_t>(core_id)] = std::move(error);
     // The release of this decrement (a read-modify-write chain ending in the
     // last core's) publishes errors_ to fork(), which reads remaining_ == 0.
     if (remaining_.fetch_sub(1) == 1) {
@@ -160,7 +209,10 @@ void ClusterTeam::abort_barriers() {
 
 void ClusterTeam::barrier() {
   const int core_id = core_of_this_thread();
-  if (core_id < 0) fail(ErrorCode::internal, "cluster: barrier() called outside a fork");
+  if (core_id < 0 || slots_[static_cast<size_t>(core_id)].independent) {
+    fail(ErrorCode::internal,
+         "cluster: barrier() called outside a fork() (or in fork_independent())");
+  }
   CoreSlot& own = slots_[static_cast<size_t>(core_id)];
   uint64_t generation = 0;
   {

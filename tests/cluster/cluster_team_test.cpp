@@ -306,5 +306,103 @@ TEST(ClusterTeam, CreatingAndDestroyingTeamsJoinsCleanly) {
   }
 }
 
+TEST(ClusterTeamIndependent, RunsEveryCoreIdOnceOnAtMostHostThreads) {
+  test::Watchdog watchdog(120s, "fork_independent");
+  for (const auto& shape : all_shapes()) {
+    SCOPED_TRACE(shape_name(shape));
+    ClusterTeam team(shape.cores, shape.host_threads);
+    for (int repeat = 0; repeat < 20; ++repeat) {
+      std::vector<int> calls(8, 0);  // plain ints: each core id has one writer
+      std::vector<std::thread::id> thread_of(8);
+      team.fork_independent([&](int core_id) {
+        ++calls[static_cast<size_t>(core_id)];
+        thread_of[static_cast<size_t>(core_id)] = std::this_thread::get_id();
+      });
+      for (int core = 0; core < 8; ++core) {
+        EXPECT_EQ(calls[static_cast<size_t>(core)], core < shape.cores ? 1 : 0) << "core " << core;
+      }
+      const std::set<std::thread::id> threads(thread_of.begin(), thread_of.begin() + shape.cores);
+      EXPECT_LE(static_cast<int>(threads.size()), team.host_threads());
+      // The caller runs the first block.
+      EXPECT_EQ(thread_of[0], std::this_thread::get_id());
+    }
+    EXPECT_EQ(team.fork_count(), 20u);
+  }
+}
+
+TEST(ClusterTeamIndependent, ManyCyclesMixedWithForks) {
+  test::Watchdog watchdog(300s, "fork_independent cycles");
+  for (int host : {1, 2, 8}) {
+    ClusterTeam team(8, host);
+    std::vector<int> per_core(8, 0);
+    for (int cycle = 0; cycle < 3000; ++cycle) {
+      auto bump = [&](int core_id) { ++per_core[static_cast<size_t>(core_id)]; };
+      if (cycle % 3 == 0) {
+        team.fork(bump);
+      } else {
+        team.fork_independent(bump);
+      }
+    }
+    for (int v : per_core) EXPECT_EQ(v, 3000) << host << " host threads";
+  }
+}
+
+TEST(ClusterTeamIndependent, BarrierAndNestedForksAreInternalErrors) {
+  for (int host : {1, 2, 8}) {
+    SCOPED_TRACE(std::to_string(host) + " host threads");
+    ClusterTeam team(8, host);
+    for (int calling_core : {0, 7}) {
+      try {
+        team.fork_independent([&](int core_id) {
+          if (core_id == calling_core) team.barrier();
+        });
+        ADD_FAILURE() << "barrier accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ErrorCode::internal);
+      }
+      try {
+        team.fork_independent([&](int core_id) {
+          if (core_id == calling_core) team.fork([](int) {});
+        });
+        ADD_FAILURE() << "nested fork accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ErrorCode::internal);
+      }
+      try {
+        team.fork_independent([&](int core_id) {
+          if (core_id == calling_core) team.fork_independent([](int) {});
+        });
+        ADD_FAILURE() << "nested fork_independent accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ErrorCode::internal);
+      }
+    }
+    // Barriers still work in a normal fork afterwards.
+    std::atomic<int> after{0};
+    team.fork([&](int) {
+      team.barrier();
+      ++after;
+    });
+    EXPECT_EQ(after.load(), 8);
+  }
+}
+
+TEST(ClusterTeamIndependent, LowestFailingCoreIsReportedAndOthersStillRun) {
+  for (int host : {1, 2, 8}) {
+    ClusterTeam team(8, host);
+    std::atomic<int> ran{0};
+    try {
+      team.fork_independent([&](int core_id) {
+        ++ran;
+        if (core_id == 3 || core_id == 6) fail(ErrorCode::invalid_data, "core {}", core_id);
+      });
+      ADD_FAILURE() << "no exception";
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), "core 3");
+    }
+    EXPECT_EQ(ran.load(), 8);
+  }
+}
+
 }  // namespace
 }  // namespace wren::runtime

@@ -126,6 +126,22 @@ TEST(ParallelFor, ResultsDoNotDependOnCoresOrHostThreads) {
   }
 }
 
+TEST(ParallelFor, IndependentForkGivesTheSameSplit) {
+  for (int cores = 1; cores <= 8; ++cores) {
+    for (int host : {1, 2, 8}) {
+      ClusterTeam team(cores, host);
+      for (int n : {0, 1, 7, 10, 64}) {
+        std::vector<int> owner(static_cast<size_t>(n), -1);
+        parallel_for_independent(team, n, [&](kernels::Range r, int core_id) {
+          for (int i = r.begin; i < r.end; ++i) owner[static_cast<size_t>(i)] = core_id;
+        });
+        const int chunk = (n + cores - 1) / cores;
+        for (int i = 0; i < n; ++i) EXPECT_EQ(owner[static_cast<size_t>(i)], i / chunk);
+      }
+    }
+  }
+}
+
 TEST(ParallelFor, NegativeCountIsAnInternalError) {
   ClusterTeam team(2, 1);
   try {

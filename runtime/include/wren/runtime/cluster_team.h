@@ -22,8 +22,8 @@
 //   barrier of that fork are released (their barrier() throws an internal
 //   abort that the team swallows), and fork() rethrows the exception of the
 //   lowest failing core id on the calling thread. The team stays usable.
-// - fork() is not reentrant: calling it from a forked function is an
-//   ErrorCode::internal error. Concurrent fork() calls from several outside
+// - fork() is not reentrant: calling it (or fork_independent()) from a
+//   forked function is an ErrorCode::internal error. Concurrent fork() calls from several outside
 //   threads are serialised.
 // - The destructor joins all core threads; it must not run during a fork().
 #pragma once
@@ -64,6 +64,16 @@ class ClusterTeam {
   // All num_cores cores of the current fork meet here.
   void barrier();
 
+  // Like fork(), for functions whose cores never meet (every kernel of a
+  // tile: each core computes its own share): runs fn(core_id) once for every
+  // core id, but on only host_threads host threads, each taking a block of
+  // consecutive core ids, the calling thread taking the first. That wakes
+  // host_threads - 1 threads instead of num_cores (none with 1 host thread),
+  // which on a 2-core host cuts the cost of a fork several times. fn must
+  // not call barrier() (ErrorCode::internal). Exceptions and fork_count() as
+  // for fork().
+  void fork_independent(CoreFunction fn);
+
  private:
   // What one core waits on: its own mutex and condition variable, so that a
   // fork or a barrier release wakes each core without all of them fighting
@@ -74,11 +84,16 @@ class ClusterTeam {
     uint64_t fork_generation = 0;     // bumped by fork()
     uint64_t barrier_generation = 0;  // bumped when a barrier completes
     bool aborted = false;             // a core of the current fork threw
+    bool independent = false;         // running a fork_independent() block
     bool stopping = false;
   };
 
   void core_main(int core_id);
+  void start_fork(const CoreFunction& fn, int cores_to_wake, bool independent);
+  void join_fork();
+  void run_block(int runner, int runners);
   int core_of_this_thread() const;  // -1 outside the team
+  void check_not_nested(const char* what) const;
   void acquire_permit();
   void release_permit();
   void abort_barriers();
@@ -87,8 +102,10 @@ class ClusterTeam {
   const int host_threads_;
   const bool limit_threads_;  // host_threads_ < num_cores_: permits in use
 
-  std::mutex caller_mutex_;  // serialises fork() callers
+  std::mutex caller_mutex_;                        // serialises fork() callers
+  std::atomic<std::thread::id> forking_thread_{};  // runs a block in fork_independent()
   const CoreFunction* job_ = nullptr;
+  bool independent_ = false;  // the current fork is a fork_independent()
   std::atomic<uint64_t> forks_{0};
   std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
 

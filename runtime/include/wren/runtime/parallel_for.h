@@ -24,4 +24,13 @@ void parallel_for(ClusterTeam& team, int n, Fn&& fn) {
   team.fork([&](int core_id) { fn(kernels::split_range(n, core_id, cores), core_id); });
 }
 
+// The same split on ClusterTeam::fork_independent(): for bodies that never
+// call team.barrier().
+template <typename Fn>
+void parallel_for_independent(ClusterTeam& team, int n, Fn&& fn) {
+  if (n < 0) fail(ErrorCode::internal, "parallel_for_independent: negative item count {}", n);
+  const int cores = team.num_cores();
+  team.fork_independent([&](int core_id) { fn(kernels::split_range(n, core_id, cores), core_id); });
+}
+
 }  // namespace wren::runtime
