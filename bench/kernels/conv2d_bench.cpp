@@ -67,8 +67,8 @@ struct Buffers {
     w.resize(static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
     for (auto& v : in) v = static_cast<uint8_t>(rng());
     for (auto& v : w) v = static_cast<int8_t>(rng());
-    rq = Requant::from_quantlab(std::vector<int64_t>(p.out_c, 181), std::vector<int64_t>(p.out_c, 1 << 15), 16, 0,
-                                255);
+    rq = Requant::from_quantlab(std::vector<int64_t>(p.out_c, 181),
+                                std::vector<int64_t>(p.out_c, 1 << 15), 16, 0, 255);
     out.resize(static_cast<std::size_t>(p.out_h) * p.out_w * p.out_c);
   }
   Conv2dData data() { return {in.data(), w.data(), nullptr, rq.view(), out.data()}; }
@@ -133,7 +133,8 @@ void register_all() {
       for (int cores : {1, 2, 8}) {
         for (bool threads : {false, true}) {
           if (cores == 1 && threads) continue;
-          const std::string name = base + "/" + std::string(kernel_name(v.id)) + "/cores:" + std::to_string(cores) +
+          const std::string name = base + "/" + std::string(kernel_name(v.id)) +
+                                   "/cores:" + std::to_string(cores) +
                                    (threads ? "/threads" : "/serial");
           benchmark::RegisterBenchmark(name.c_str(), bench_variant, layer.p, v.fn, cores, threads)
               ->Unit(benchmark::kMillisecond)

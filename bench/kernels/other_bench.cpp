@@ -43,8 +43,8 @@ void BM_maxpool(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["out elem/s"] =
-      benchmark::Counter(static_cast<double>(out.size()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["out elem/s"] = benchmark::Counter(
+      static_cast<double>(out.size()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 // Argument 0 = the reference, n = maxpool_ho with n cores run serially.
 BENCHMARK(BM_maxpool)->Arg(0)->Arg(1)->Arg(8);
@@ -63,11 +63,13 @@ void BM_add(benchmark::State& state) {
     if (cores == 0) {
       add_ref(p, a.data(), b.data(), out.data());
     } else {
-      for (int c = 0; c < cores; ++c) add_howo(KernelCtx{c, cores, {}}, p, a.data(), b.data(), out.data());
+      for (int c = 0; c < cores; ++c)
+        add_howo(KernelCtx{c, cores, {}}, p, a.data(), b.data(), out.data());
     }
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["elem/s"] = benchmark::Counter(static_cast<double>(n) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["elem/s"] =
+      benchmark::Counter(static_cast<double>(n) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_add)->Arg(0)->Arg(1)->Arg(8);
 
@@ -88,8 +90,9 @@ void BM_linear(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["MAC/s"] = benchmark::Counter(static_cast<double>(p.in_features) * p.out_features * state.iterations(),
-                                               benchmark::Counter::kIsRate);
+  state.counters["MAC/s"] =
+      benchmark::Counter(static_cast<double>(p.in_features) * p.out_features * state.iterations(),
+                         benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_linear)->Arg(0)->Arg(1)->Arg(2);
 

@@ -1,9 +1,10 @@
 // Residual addition (add.h): the reference and the pixel-split variant.
+#include "wren/kernels/add.h"
+
 #include <cstddef>
 #include <cstdint>
 
 #include "kernel_common.h"
-#include "wren/kernels/add.h"
 #include "wren/kernels/parallel_split.h"
 
 namespace wren::kernels {
@@ -20,9 +21,11 @@ int64_t load(DType t, const void* p, std::size_t i) {
 void store(DType t, void* p, std::size_t i, int64_t v, int32_t lo, int32_t hi) {
   const int64_t clamped = v < lo ? lo : (v > hi ? hi : v);
   if (t == DType::i8) {
-    static_cast<int8_t*>(p)[i] = static_cast<int8_t>(detail::saturate(static_cast<int32_t>(clamped), -128, 127));
+    static_cast<int8_t*>(p)[i] =
+        static_cast<int8_t>(detail::saturate(static_cast<int32_t>(clamped), -128, 127));
   } else {
-    static_cast<uint8_t*>(p)[i] = static_cast<uint8_t>(detail::saturate(static_cast<int32_t>(clamped), 0, 255));
+    static_cast<uint8_t*>(p)[i] =
+        static_cast<uint8_t>(detail::saturate(static_cast<int32_t>(clamped), 0, 255));
   }
 }
 
@@ -59,7 +62,8 @@ void add_ref(const AddParams& p, const void* in1, const void* in2, void* out) {
   }
 }
 
-void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2, void* out) {
+void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2,
+              void* out) {
   const Range px = split_range(p.pixels, ctx.core_id, ctx.num_cores);
   const std::size_t begin = static_cast<std::size_t>(px.begin) * p.c;
   const std::size_t end = static_cast<std::size_t>(px.end) * p.c;

@@ -36,7 +36,8 @@ void avgpool_ref_typed(const Pool2dParams& p, const RequantView& rq, const T* in
 // Channel sums of the clipped window accumulate in a per-pixel int32 row;
 // kept on the stack in blocks so the kernel needs no scratch.
 template <class T>
-void avgpool_rows(const Pool2dParams& p, const RequantView& rq, Range rows, const T* in, void* out) {
+void avgpool_rows(const Pool2dParams& p, const RequantView& rq, Range rows, const T* in,
+                  void* out) {
   constexpr int kBlock = 64;
   int32_t sums[kBlock];
   const detail::OutputStore store{p.out_type, rq, out};
@@ -65,17 +66,15 @@ void avgpool_rows(const Pool2dParams& p, const RequantView& rq, Range rows, cons
 }  // namespace
 
 void avgpool_ref(const Pool2dParams& p, const RequantView& rq, const void* in, void* out) {
-  detail::with_input_type(p.in_type, [&]<class T>() {
-    avgpool_ref_typed<T>(p, rq, static_cast<const T*>(in), out);
-  });
+  detail::with_input_type(
+      p.in_type, [&]<class T>() { avgpool_ref_typed<T>(p, rq, static_cast<const T*>(in), out); });
 }
 
 void avgpool_ho(const KernelCtx& ctx, const Pool2dParams& p, const RequantView& rq, const void* in,
                 void* out) {
   const Range rows = split_range(p.out_h, ctx.core_id, ctx.num_cores);
-  detail::with_input_type(p.in_type, [&]<class T>() {
-    avgpool_rows<T>(p, rq, rows, static_cast<const T*>(in), out);
-  });
+  detail::with_input_type(
+      p.in_type, [&]<class T>() { avgpool_rows<T>(p, rq, rows, static_cast<const T*>(in), out); });
 }
 
 }  // namespace wren::kernels

@@ -29,8 +29,10 @@ void depthwise_channels(const Conv2dParams& p, const Conv2dData& d, Range channe
         const int kx_hi = std::clamp(p.in_w - x0, kx_lo, p.k_w);
         int32_t sum = 0;
         for (int ky = ky_lo; ky < ky_hi; ++ky) {
-          const T* src = in + (static_cast<std::size_t>(y0 + ky) * p.in_w + x0 + kx_lo) * p.in_c + c;
-          for (int kx = kx_lo; kx < kx_hi; ++kx, src += p.in_c) sum += int32_t{*src} * w[ky * p.k_w + kx];
+          const T* src =
+              in + (static_cast<std::size_t>(y0 + ky) * p.in_w + x0 + kx_lo) * p.in_c + c;
+          for (int kx = kx_lo; kx < kx_hi; ++kx, src += p.in_c)
+            sum += int32_t{*src} * w[ky * p.k_w + kx];
         }
         const std::size_t index = (static_cast<std::size_t>(oy) * p.out_w + ox) * p.out_c + c;
         store(index, d.acc_in ? detail::wrap_add(d.acc_in[index], sum) : sum, c);

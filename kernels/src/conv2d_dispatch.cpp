@@ -15,7 +15,9 @@ Conv2dKernelFn conv2d_kernel(KernelId id) {
 }
 
 std::size_t conv2d_scratch_bytes(KernelId id, const Conv2dParams& p) {
-  return id == KernelId::conv2d_im2col_ho || id == KernelId::conv2d_im2col_co ? conv2d_im2col_scratch_bytes(p) : 0;
+  return id == KernelId::conv2d_im2col_ho || id == KernelId::conv2d_im2col_co
+             ? conv2d_im2col_scratch_bytes(p)
+             : 0;
 }
 
 }  // namespace wren::kernels

@@ -20,8 +20,11 @@ template <class T>
 class Im2colColumns {
  public:
   Im2colColumns(const Conv2dParams& p, const T* in, std::span<std::byte> scratch)
-      : p_(p), in_(in), k_len_(p.k_h * p.k_w * p.in_c_per_group()),
-        slots_{reinterpret_cast<T*>(scratch.data()), reinterpret_cast<T*>(scratch.data()) + k_len_} {
+      : p_(p),
+        in_(in),
+        k_len_(p.k_h * p.k_w * p.in_c_per_group()),
+        slots_{reinterpret_cast<T*>(scratch.data()),
+               reinterpret_cast<T*>(scratch.data()) + k_len_} {
     assert(scratch.size() >= conv2d_im2col_scratch_bytes(p));
   }
 
@@ -91,13 +94,16 @@ std::size_t conv2d_im2col_scratch_bytes(const Conv2dParams& p) {
 void conv2d_im2col_ho(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d) {
   const Range rows = split_range(p.out_h, ctx.core_id, ctx.num_cores);
   const Range pixels{rows.begin * p.out_w, rows.end * p.out_w};
-  detail::with_input_type(p.in_type, [&]<class T>() { run_im2col<T>(ctx, p, d, pixels, {0, p.out_c}); });
+  detail::with_input_type(p.in_type, [&]<class T>() {
+    run_im2col<T>(ctx, p, d, pixels, {0, p.out_c});
+  });
 }
 
 void conv2d_im2col_co(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d) {
   const Range channels = split_range(p.out_c, ctx.core_id, ctx.num_cores);
-  detail::with_input_type(p.in_type,
-                          [&]<class T>() { run_im2col<T>(ctx, p, d, {0, p.out_h * p.out_w}, channels); });
+  detail::with_input_type(p.in_type, [&]<class T>() {
+    run_im2col<T>(ctx, p, d, {0, p.out_h * p.out_w}, channels);
+  });
 }
 
 }  // namespace wren::kernels

@@ -16,7 +16,8 @@ struct InputPixelColumns {
   const T* operator()(int pixel, int /*group*/, int /*slot*/) const {
     const int oy = pixel / p.out_w;
     const int ox = pixel % p.out_w;
-    return in + (static_cast<std::size_t>(oy) * p.stride_h * p.in_w + static_cast<std::size_t>(ox) * p.stride_w) *
+    return in + (static_cast<std::size_t>(oy) * p.stride_h * p.in_w +
+                 static_cast<std::size_t>(ox) * p.stride_w) *
                     p.in_c;
   }
 };

@@ -26,7 +26,8 @@ void conv2d_ref_typed(const Conv2dParams& p, const Conv2dData& d) {
             const int ix = ox * p.stride_w + kx - p.pad_left;
             if (ix < 0 || ix >= p.in_w) continue;
             for (int i = 0; i < in_cg; ++i) {
-              const int32_t x = in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c + g * in_cg + i];
+              const int32_t x =
+                  in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c + g * in_cg + i];
               const int32_t w =
                   d.weights[((static_cast<std::size_t>(o) * p.k_h + ky) * p.k_w + kx) * in_cg + i];
               sum += x * w;

@@ -27,7 +27,9 @@ constexpr int32_t wrap_add(int32_t a, int32_t b) {
   return static_cast<int32_t>(static_cast<uint32_t>(a) + static_cast<uint32_t>(b));
 }
 
-constexpr int32_t saturate(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+constexpr int32_t saturate(int32_t v, int32_t lo, int32_t hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 // Writes one accumulator as out_type: raw for i32, else requantized and then
 // saturated to the storage type (clamp bounds wider than the type cannot wrap).
@@ -51,7 +53,9 @@ struct OutputStore {
 };
 
 // Largest |x * w| of one product for an input type and int8 weights.
-constexpr int64_t max_abs_product(DType in_type) { return in_type == DType::u8 ? 255 * 128 : 128 * 128; }
+constexpr int64_t max_abs_product(DType in_type) {
+  return in_type == DType::u8 ? 255 * 128 : 128 * 128;
+}
 
 constexpr int64_t kInt32Max = std::numeric_limits<int32_t>::max();
 

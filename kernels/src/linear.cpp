@@ -1,9 +1,10 @@
 // Fully connected layer (linear.h): the reference and the output-split variant.
+#include "wren/kernels/linear.h"
+
 #include <cstddef>
 #include <cstdint>
 
 #include "kernel_common.h"
-#include "wren/kernels/linear.h"
 #include "wren/kernels/parallel_split.h"
 
 namespace wren::kernels {

@@ -21,7 +21,8 @@ void maxpool_ref_typed(const Pool2dParams& p, const T* in, T* out) {
             const int iy = oy * p.stride_h + ky - p.pad_top;
             const int ix = ox * p.stride_w + kx - p.pad_left;
             if (iy < 0 || iy >= p.in_h || ix < 0 || ix >= p.in_w) continue;
-            best = std::max<int32_t>(best, in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.c + c]);
+            best =
+                std::max<int32_t>(best, in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.c + c]);
           }
         }
         out[(static_cast<std::size_t>(oy) * p.out_w + ox) * p.c + c] = static_cast<T>(best);

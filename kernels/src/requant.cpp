@@ -18,8 +18,8 @@ Requant Requant::from_nemo(const std::vector<int64_t>& kappa, const std::vector<
   return rq;
 }
 
-Requant Requant::from_quantlab(std::vector<int64_t> mul, std::vector<int64_t> add, int s, int32_t lo,
-                               int32_t hi) {
+Requant Requant::from_quantlab(std::vector<int64_t> mul, std::vector<int64_t> add, int s,
+                               int32_t lo, int32_t hi) {
   Requant rq;
   rq.mul = std::move(mul);
   rq.add = std::move(add);
@@ -56,12 +56,13 @@ std::string validate_requant(const Requant& rq, int channels) {
     return "requant has " + std::to_string(rq.mul.size()) + " channels, expected 1 or " +
            std::to_string(channels);
   }
-  if (rq.shift < 0 || rq.shift > 62) return "requant shift " + std::to_string(rq.shift) + " outside [0, 62]";
+  if (rq.shift < 0 || rq.shift > 62)
+    return "requant shift " + std::to_string(rq.shift) + " outside [0, 62]";
   if (rq.lo > rq.hi) return "requant clamp lo > hi";
   for (std::size_t i = 0; i < rq.mul.size(); ++i) {
     if (rq.mul[i] <= -kMulLimit || rq.mul[i] >= kMulLimit) {
-      return "requant multiplier " + std::to_string(rq.mul[i]) + " of channel " + std::to_string(i) +
-             " exceeds 2^31";
+      return "requant multiplier " + std::to_string(rq.mul[i]) + " of channel " +
+             std::to_string(i) + " exceeds 2^31";
     }
     if (rq.add[i] <= -kAddLimit || rq.add[i] >= kAddLimit) {
       return "requant offset of channel " + std::to_string(i) + " exceeds 2^61";

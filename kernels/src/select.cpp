@@ -23,7 +23,9 @@ bool is_pointwise(const Conv2dParams& p) {
          p.pad_bottom == 0 && p.pad_right == 0;
 }
 
-bool is_depthwise(const Conv2dParams& p) { return p.groups == p.in_c && p.groups == p.out_c; }
+bool is_depthwise(const Conv2dParams& p) {
+  return p.groups == p.in_c && p.groups == p.out_c;
+}
 
 bool prefers_channel_split(const Conv2dParams& p, int cores) {
   if (cores <= 1 || p.out_h <= 0 || p.out_c <= 0) return false;
@@ -56,6 +58,8 @@ std::vector<KernelId> conv2d_candidates(const Conv2dParams& p, int cores) {
   return out;
 }
 
-KernelId select_conv2d(const Conv2dParams& p, int cores) { return conv2d_candidates(p, cores).front(); }
+KernelId select_conv2d(const Conv2dParams& p, int cores) {
+  return conv2d_candidates(p, cores).front();
+}
 
 }  // namespace wren::kernels

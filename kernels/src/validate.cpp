@@ -14,7 +14,9 @@ namespace {
 
 using std::to_string;
 
-bool is_8bit(DType t) { return t == DType::u8 || t == DType::i8; }
+bool is_8bit(DType t) {
+  return t == DType::u8 || t == DType::i8;
+}
 
 // Buffers are indexed with int64 arithmetic, but sizes stay below 2^31 elements.
 constexpr int64_t kMaxElements = int64_t{1} << 31;
@@ -44,10 +46,11 @@ std::string first_error(const S&... errors) {
 
 std::string check_window_common(int in_h, int in_w, int out_h, int out_w, int k_h, int k_w,
                                 int stride_h, int stride_w, int pt, int pl, int pb, int pr) {
-  if (auto e = first_error(check_positive("in_h", in_h), check_positive("in_w", in_w),
-                           check_positive("out_h", out_h), check_positive("out_w", out_w),
-                           check_positive("k_h", k_h), check_positive("k_w", k_w),
-                           check_positive("stride_h", stride_h), check_positive("stride_w", stride_w));
+  if (auto e =
+          first_error(check_positive("in_h", in_h), check_positive("in_w", in_w),
+                      check_positive("out_h", out_h), check_positive("out_w", out_w),
+                      check_positive("k_h", k_h), check_positive("k_w", k_w),
+                      check_positive("stride_h", stride_h), check_positive("stride_w", stride_w));
       !e.empty()) {
     return e;
   }
@@ -73,7 +76,8 @@ std::string validate_conv2d(const Conv2dParams& p) {
     return "conv2d groups " + to_string(p.groups) + " must divide in_c " + to_string(p.in_c) +
            " and out_c " + to_string(p.out_c);
   }
-  if (!is_8bit(p.in_type)) return std::string("conv2d input type must be u8 or i8, got ") + dtype_name(p.in_type);
+  if (!is_8bit(p.in_type))
+    return std::string("conv2d input type must be u8 or i8, got ") + dtype_name(p.in_type);
   const int64_t window = int64_t{p.k_h} * p.k_w * p.in_c_per_group();
   if (window * detail::max_abs_product(p.in_type) > detail::kInt32Max) {
     return "conv2d window of " + to_string(window) + " products can overflow the int32 accumulator";
@@ -98,7 +102,8 @@ std::string validate_pool2d(const Pool2dParams& p) {
     return "pool2d padding must be smaller than the kernel";
   }
   if (!is_8bit(p.in_type) || !is_8bit(p.out_type)) return "pool2d types must be u8 or i8";
-  if (int64_t{p.in_h} * p.in_w * p.c >= kMaxElements || int64_t{p.out_h} * p.out_w * p.c >= kMaxElements) {
+  if (int64_t{p.in_h} * p.in_w * p.c >= kMaxElements ||
+      int64_t{p.out_h} * p.out_w * p.c >= kMaxElements) {
     return "pool2d tensors exceed 2^31 elements";
   }
   return {};
@@ -123,7 +128,8 @@ __int128 stage_bound(const AddRequant& rq, __int128 x_max) {
 }  // namespace
 
 std::string validate_add(const AddParams& p) {
-  if (auto e = first_error(check_positive("pixels", p.pixels), check_positive("c", p.c)); !e.empty()) {
+  if (auto e = first_error(check_positive("pixels", p.pixels), check_positive("c", p.c));
+      !e.empty()) {
     return "add " + e;
   }
   if (!is_8bit(p.in1_type) || !is_8bit(p.in2_type) || !is_8bit(p.out_type)) {
@@ -133,7 +139,8 @@ std::string validate_add(const AddParams& p) {
   if (int64_t{p.pixels} * p.c >= kMaxElements) return "add tensors exceed 2^31 elements";
   const __int128 r1 = stage_bound(p.in1, p.in1_type == DType::u8 ? 255 : 128);
   const __int128 r2 = stage_bound(p.in2, p.in2_type == DType::u8 ? 255 : 128);
-  if (r1 < 0 || r2 < 0) return "add input requantization can overflow int64 or has a shift outside [0, 62]";
+  if (r1 < 0 || r2 < 0)
+    return "add input requantization can overflow int64 or has a shift outside [0, 62]";
   if (stage_bound(p.out, r1 + r2) < 0) {
     return "add output requantization can overflow int64 or has a shift outside [0, 62]";
   }
@@ -146,11 +153,13 @@ std::string validate_linear(const LinearParams& p) {
       !e.empty()) {
     return "linear " + e;
   }
-  if (!is_8bit(p.in_type)) return std::string("linear input type must be u8 or i8, got ") + dtype_name(p.in_type);
+  if (!is_8bit(p.in_type))
+    return std::string("linear input type must be u8 or i8, got ") + dtype_name(p.in_type);
   if (int64_t{p.in_features} * detail::max_abs_product(p.in_type) > detail::kInt32Max) {
     return "linear with " + to_string(p.in_features) + " inputs can overflow the int32 accumulator";
   }
-  if (int64_t{p.in_features} * p.out_features >= kMaxElements) return "linear weights exceed 2^31 elements";
+  if (int64_t{p.in_features} * p.out_features >= kMaxElements)
+    return "linear weights exceed 2^31 elements";
   return {};
 }
 

@@ -1,5 +1,7 @@
 // Residual add: both dialects' formulas by hand, then add_howo against
 // add_ref on random parameters for every core count and schedule.
+#include "wren/kernels/add.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "core_runner.h"
-#include "wren/kernels/add.h"
 #include "wren/kernels/parallel_split.h"
 
 namespace wren::kernels {
@@ -76,9 +77,9 @@ TEST(AddHowo, MatchesReference) {
     p.out = random_stage(rng);
     p.lo = uniform(rng, -400, 200);
     p.hi = uniform(rng, p.lo, 400);
-    const std::string text = "case " + std::to_string(i) + " seed " + std::to_string(kSeed) + " pixels " +
-                             std::to_string(p.pixels) + " c " + std::to_string(p.c) + " lo " +
-                             std::to_string(p.lo) + " hi " + std::to_string(p.hi);
+    const std::string text = "case " + std::to_string(i) + " seed " + std::to_string(kSeed) +
+                             " pixels " + std::to_string(p.pixels) + " c " + std::to_string(p.c) +
+                             " lo " + std::to_string(p.lo) + " hi " + std::to_string(p.hi);
     ASSERT_EQ(validate_add(p), "") << text;
     const std::size_t n = static_cast<std::size_t>(p.pixels) * p.c;
     const auto a = testing::random_bytes(rng, n), b = testing::random_bytes(rng, n);
@@ -87,9 +88,11 @@ TEST(AddHowo, MatchesReference) {
     for (int cores = 1; cores <= 8; ++cores) {
       for (auto host : testing::kAllHostThreads) {
         std::vector<uint8_t> out(n, 0x5A);
-        testing::run_cores(host, cores, 0,
-                           [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); });
-        ASSERT_EQ(out, expected) << text << " cores " << cores << " " << testing::host_threads_name(host);
+        testing::run_cores(host, cores, 0, [&](const KernelCtx& ctx) {
+          add_howo(ctx, p, a.data(), b.data(), out.data());
+        });
+        ASSERT_EQ(out, expected) << text << " cores " << cores << " "
+                                 << testing::host_threads_name(host);
       }
     }
     const int cores = uniform(rng, 2, 8), core = uniform(rng, 0, cores - 1);
@@ -99,7 +102,8 @@ TEST(AddHowo, MatchesReference) {
     for (std::size_t e = 0; e < n; ++e) {
       const int pixel = static_cast<int>(e / p.c);
       const bool mine = pixel >= px.begin && pixel < px.end;
-      ASSERT_EQ(out[e], mine ? expected[e] : 0x5A) << text << " core " << core << "/" << cores << " element " << e;
+      ASSERT_EQ(out[e], mine ? expected[e] : 0x5A)
+          << text << " core " << core << "/" << cores << " element " << e;
     }
   }
 }

@@ -1,18 +1,19 @@
 // conv2d: hand-derived cases for the reference, then every optimised variant
 // against the reference element by element on random shapes, for every core
 // count 1..8 and every host-thread schedule.
+#include "wren/kernels/conv2d.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
-#include <utility>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core_runner.h"
 #include "random_requant.h"
-#include "wren/kernels/conv2d.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/parallel_split.h"
 #include "wren/kernels/select.h"
@@ -153,10 +154,11 @@ struct ConvCase {
 
 std::string describe(const Conv2dParams& p) {
   auto s = [](int v) { return std::to_string(v); };
-  return "in " + s(p.in_h) + "x" + s(p.in_w) + "x" + s(p.in_c) + " out " + s(p.out_h) + "x" + s(p.out_w) + "x" +
-         s(p.out_c) + " k " + s(p.k_h) + "x" + s(p.k_w) + " stride " + s(p.stride_h) + "," + s(p.stride_w) +
-         " pad t" + s(p.pad_top) + " l" + s(p.pad_left) + " b" + s(p.pad_bottom) + " r" + s(p.pad_right) +
-         " groups " + s(p.groups) + " " + dtype_name(p.in_type) + "->" + dtype_name(p.out_type);
+  return "in " + s(p.in_h) + "x" + s(p.in_w) + "x" + s(p.in_c) + " out " + s(p.out_h) + "x" +
+         s(p.out_w) + "x" + s(p.out_c) + " k " + s(p.k_h) + "x" + s(p.k_w) + " stride " +
+         s(p.stride_h) + "," + s(p.stride_w) + " pad t" + s(p.pad_top) + " l" + s(p.pad_left) +
+         " b" + s(p.pad_bottom) + " r" + s(p.pad_right) + " groups " + s(p.groups) + " " +
+         dtype_name(p.in_type) + "->" + dtype_name(p.out_type);
 }
 
 // Chooses out = the usual floor formula, sometimes one less (a tile that
@@ -196,9 +198,7 @@ ConvCase random_conv(std::mt19937& rng, Shape shape) {
       p.in_c = chance(rng, 0.15) ? 1 : uniform(rng, 1, 24);
       p.out_c = chance(rng, 0.15) ? 1 : uniform(rng, 1, 21);
       break;
-    case Shape::depthwise:
-      p.groups = p.in_c = p.out_c = uniform(rng, 1, 19);
-      break;
+    case Shape::depthwise: p.groups = p.in_c = p.out_c = uniform(rng, 1, 19); break;
     case Shape::grouped:
       p.groups = uniform(rng, 2, 4);
       p.in_c = p.groups * uniform(rng, 1, 5);
@@ -209,11 +209,13 @@ ConvCase random_conv(std::mt19937& rng, Shape shape) {
   const DType outs[] = {DType::u8, DType::i8, DType::i32};
   p.out_type = outs[uniform(rng, 0, 2)];
   c.in = testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
-  c.w = testing::random_weights(rng, static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
+  c.w = testing::random_weights(
+      rng, static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
   if (p.out_type == DType::i32 ? chance(rng, 0.6) : chance(rng, 0.2)) {
     c.acc_in.resize(c.out_elems());
     const int32_t span = chance(rng, 0.1) ? INT32_MAX : (1 << 20);
-    for (auto& a : c.acc_in) a = static_cast<int32_t>(testing::uniform64(rng, -int64_t{span}, span));
+    for (auto& a : c.acc_in)
+      a = static_cast<int32_t>(testing::uniform64(rng, -int64_t{span}, span));
   }
   c.rq = testing::random_requant(rng, p.out_c, p.out_type == DType::i32 ? DType::u8 : p.out_type);
   c.text = describe(p);
@@ -277,7 +279,8 @@ int32_t element(const std::vector<uint8_t>& buf, DType t, std::size_t i) {
 }
 
 // Empty when equal, else the count of differing elements and the first one.
-std::string compare(const ConvCase& c, const std::vector<uint8_t>& expected, const std::vector<uint8_t>& actual) {
+std::string compare(const ConvCase& c, const std::vector<uint8_t>& expected,
+                    const std::vector<uint8_t>& actual) {
   std::size_t diffs = 0, first = 0;
   for (std::size_t i = 0; i < c.out_elems(); ++i) {
     if (element(expected, c.p.out_type, i) != element(actual, c.p.out_type, i)) {
@@ -286,8 +289,8 @@ std::string compare(const ConvCase& c, const std::vector<uint8_t>& expected, con
   }
   if (diffs == 0) return {};
   const std::size_t ch = first % c.p.out_c, px = first / c.p.out_c;
-  return std::to_string(diffs) + " elements differ; first (h " + std::to_string(px / c.p.out_w) + ", w " +
-         std::to_string(px % c.p.out_w) + ", c " + std::to_string(ch) + "): expected " +
+  return std::to_string(diffs) + " elements differ; first (h " + std::to_string(px / c.p.out_w) +
+         ", w " + std::to_string(px % c.p.out_w) + ", c " + std::to_string(ch) + "): expected " +
          std::to_string(element(expected, c.p.out_type, first)) + ", got " +
          std::to_string(element(actual, c.p.out_type, first));
 }
@@ -299,7 +302,7 @@ std::vector<uint8_t> reference(const ConvCase& c) {
 }
 
 Shape shape_of(int i) {
-  constexpr Shape kMix[] = {Shape::general, Shape::general, Shape::general, Shape::pointwise,
+  constexpr Shape kMix[] = {Shape::general,   Shape::general,   Shape::general, Shape::pointwise,
                             Shape::pointwise, Shape::depthwise, Shape::grouped};
   return kMix[i % 7];
 }
@@ -337,12 +340,15 @@ struct Coverage {
     Conv2dParams raw = p;
     raw.out_type = DType::i32;
     std::vector<int32_t> acc(c.out_elems());
-    conv2d_ref(raw, {c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(), {}, acc.data()});
+    conv2d_ref(
+        raw,
+        {c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(), {}, acc.data()});
     const RequantView v = c.rq.view();
     bool lo = false, hi = false;
     for (std::size_t e = 0; e < acc.size(); ++e) {
       const int ch = static_cast<int>(e % p.out_c);
-      const int32_t unclamped = RequantView{v.mul, v.add, v.shift, INT32_MIN, INT32_MAX, v.per_channel}.apply(acc[e], ch);
+      const int32_t unclamped =
+          RequantView{v.mul, v.add, v.shift, INT32_MIN, INT32_MAX, v.per_channel}.apply(acc[e], ch);
       lo |= unclamped < std::max(c.rq.lo, dtype_min(p.out_type));
       hi |= unclamped > std::min(c.rq.hi, dtype_max(p.out_type));
     }
@@ -351,14 +357,27 @@ struct Coverage {
   }
 
   void expect_each_at_least(int n) const {
-    const std::pair<const char*, int> items[] = {
-        {"pointwise", pointwise}, {"depthwise", depthwise}, {"grouped", grouped}, {"5-wide kernel", k5},
-        {"1x1 kernel", k1}, {"stride 2", stride2}, {"asymmetric padding", asymmetric_pad},
-        {"1 output channel", one_out_channel}, {"1x1 output map", one_by_one_map}, {"non-square map", non_square},
-        {"u8 input", in_u8}, {"i8 input", in_i8}, {"i32 output", out_i32}, {"acc_in", acc_in},
-        {"saturation at lo", saturated_lo}, {"saturation at hi", saturated_hi}, {"shift 0", shift0},
-        {"shift >= 40", shift_large}, {"negative multiplier", negative_mul}};
-    for (const auto& [name, count] : items) EXPECT_GE(count, n) << "too few random cases with " << name;
+    const std::pair<const char*, int> items[] = {{"pointwise", pointwise},
+                                                 {"depthwise", depthwise},
+                                                 {"grouped", grouped},
+                                                 {"5-wide kernel", k5},
+                                                 {"1x1 kernel", k1},
+                                                 {"stride 2", stride2},
+                                                 {"asymmetric padding", asymmetric_pad},
+                                                 {"1 output channel", one_out_channel},
+                                                 {"1x1 output map", one_by_one_map},
+                                                 {"non-square map", non_square},
+                                                 {"u8 input", in_u8},
+                                                 {"i8 input", in_i8},
+                                                 {"i32 output", out_i32},
+                                                 {"acc_in", acc_in},
+                                                 {"saturation at lo", saturated_lo},
+                                                 {"saturation at hi", saturated_hi},
+                                                 {"shift 0", shift0},
+                                                 {"shift >= 40", shift_large},
+                                                 {"negative multiplier", negative_mul}};
+    for (const auto& [name, count] : items)
+      EXPECT_GE(count, n) << "too few random cases with " << name;
   }
 };
 
@@ -377,11 +396,13 @@ TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
       for (int cores = 1; cores <= 8; ++cores) {
         for (testing::HostThreads host : testing::kAllHostThreads) {
           std::vector<uint8_t> out(c.out_bytes(), 0x5A);
-          const std::size_t corrupted = testing::run_cores(
-              host, cores, conv2d_scratch_bytes(v.id, c.p), [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); });
-          const std::string where = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) + " " +
-                                    std::string(kernel_name(v.id)) + " cores " + std::to_string(cores) + " " +
-                                    testing::host_threads_name(host) + ": " + c.text;
+          const std::size_t corrupted =
+              testing::run_cores(host, cores, conv2d_scratch_bytes(v.id, c.p),
+                                 [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); });
+          const std::string where = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) +
+                                    " " + std::string(kernel_name(v.id)) + " cores " +
+                                    std::to_string(cores) + " " + testing::host_threads_name(host) +
+                                    ": " + c.text;
           ASSERT_EQ(corrupted, 0u) << "scratch guard bytes overwritten, " << where;
           ASSERT_EQ(compare(c, expected, out), "") << where;
         }
@@ -409,17 +430,20 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
                c.data(out.data()));
           for (std::size_t b = 0; b < testing::kGuardBytes; ++b) {
             ASSERT_EQ(arena[b], testing::kGuardByte) << "scratch underrun, " << c.text;
-            ASSERT_EQ(arena[testing::kGuardBytes + scratch + b], testing::kGuardByte) << "scratch overrun, " << c.text;
+            ASSERT_EQ(arena[testing::kGuardBytes + scratch + b], testing::kGuardByte)
+                << "scratch overrun, " << c.text;
           }
           const int bytes = dtype_bytes(c.p.out_type);
           for (std::size_t e = 0; e < c.out_elems(); ++e) {
-            const int pixel = static_cast<int>(e / c.p.out_c), channel = static_cast<int>(e % c.p.out_c);
+            const int pixel = static_cast<int>(e / c.p.out_c),
+                      channel = static_cast<int>(e % c.p.out_c);
             const bool mine = owns(v.id, c.p, core, cores, pixel, channel);
             for (int b = 0; b < bytes; ++b) {
               const uint8_t want = mine ? expected[e * bytes + b] : sentinel;
               ASSERT_EQ(out[e * bytes + b], want)
                   << kernel_name(v.id) << " core " << core << "/" << cores << " element " << e
-                  << (mine ? " (own share, wrong value)" : " (outside its share)") << ": " << c.text;
+                  << (mine ? " (own share, wrong value)" : " (outside its share)") << ": "
+                  << c.text;
             }
           }
         }

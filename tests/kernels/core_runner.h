@@ -19,10 +19,13 @@ namespace wren::kernels::testing {
 enum class HostThreads { one, two, one_per_core };
 
 inline const char* host_threads_name(HostThreads h) {
-  return h == HostThreads::one ? "1 host thread" : h == HostThreads::two ? "2 host threads" : "1 thread per core";
+  return h == HostThreads::one   ? "1 host thread"
+         : h == HostThreads::two ? "2 host threads"
+                                 : "1 thread per core";
 }
 
-inline constexpr HostThreads kAllHostThreads[] = {HostThreads::one, HostThreads::two, HostThreads::one_per_core};
+inline constexpr HostThreads kAllHostThreads[] = {HostThreads::one, HostThreads::two,
+                                                  HostThreads::one_per_core};
 
 inline constexpr std::size_t kGuardBytes = 64;
 inline constexpr std::byte kGuardByte{0xA5};
@@ -37,7 +40,8 @@ inline HostPool& host_pool() {
 
 // Runs cores 0..cores-1 of `kernel`; returns the number of corrupted guard
 // bytes around the cores' scratch slices (0 when every core stayed inside).
-inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_bytes, const CoreKernel& kernel) {
+inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_bytes,
+                             const CoreKernel& kernel) {
   const std::size_t stride = scratch_bytes + 2 * kGuardBytes;
   std::vector<std::byte> arena(stride * cores, kGuardByte);
   auto run_core = [&](int core) {
@@ -63,11 +67,15 @@ inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_by
   return corrupted;
 }
 
-inline int uniform(std::mt19937& rng, int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
+inline int uniform(std::mt19937& rng, int lo, int hi) {
+  return std::uniform_int_distribution<int>(lo, hi)(rng);
+}
 inline int64_t uniform64(std::mt19937& rng, int64_t lo, int64_t hi) {
   return std::uniform_int_distribution<int64_t>(lo, hi)(rng);
 }
-inline bool chance(std::mt19937& rng, double p) { return std::bernoulli_distribution(p)(rng); }
+inline bool chance(std::mt19937& rng, double p) {
+  return std::bernoulli_distribution(p)(rng);
+}
 
 // Random bytes valid for an 8-bit DType (every byte pattern is).
 inline std::vector<uint8_t> random_bytes(std::mt19937& rng, std::size_t n) {

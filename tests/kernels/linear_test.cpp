@@ -1,4 +1,6 @@
 // Fully connected: a hand case, then linear_co against linear_ref.
+#include "wren/kernels/linear.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -8,7 +10,6 @@
 
 #include "core_runner.h"
 #include "random_requant.h"
-#include "wren/kernels/linear.h"
 #include "wren/kernels/parallel_split.h"
 
 namespace wren::kernels {
@@ -53,15 +54,18 @@ TEST(LinearCo, MatchesReference) {
     p.out_type = outs[uniform(rng, 0, 2)];
     ASSERT_EQ(validate_linear(p), "");
     const auto in = testing::random_bytes(rng, p.in_features);
-    const auto w = testing::random_weights(rng, static_cast<std::size_t>(p.in_features) * p.out_features);
+    const auto w =
+        testing::random_weights(rng, static_cast<std::size_t>(p.in_features) * p.out_features);
     std::vector<int32_t> bias;
     if (chance(rng, 0.7)) {
       for (int o = 0; o < p.out_features; ++o) bias.push_back(uniform(rng, -100000, 100000));
     }
-    const Requant rq = testing::random_requant(rng, p.out_features, p.out_type == DType::i32 ? DType::u8 : p.out_type);
-    const std::string text = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) + " in " +
-                             std::to_string(p.in_features) + " out " + std::to_string(p.out_features) + " " +
-                             dtype_name(p.in_type) + "->" + dtype_name(p.out_type) + " " + testing::describe(rq);
+    const Requant rq = testing::random_requant(rng, p.out_features,
+                                               p.out_type == DType::i32 ? DType::u8 : p.out_type);
+    const std::string text = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) +
+                             " in " + std::to_string(p.in_features) + " out " +
+                             std::to_string(p.out_features) + " " + dtype_name(p.in_type) + "->" +
+                             dtype_name(p.out_type) + " " + testing::describe(rq);
     const std::size_t bytes = static_cast<std::size_t>(p.out_features) * dtype_bytes(p.out_type);
     auto data = [&](void* out) {
       return LinearData{in.data(), w.data(), bias.empty() ? nullptr : bias.data(), rq.view(), out};
@@ -71,8 +75,10 @@ TEST(LinearCo, MatchesReference) {
     for (int cores = 1; cores <= 8; ++cores) {
       for (auto host : testing::kAllHostThreads) {
         std::vector<uint8_t> out(bytes, 0x5A);
-        testing::run_cores(host, cores, 0, [&](const KernelCtx& ctx) { linear_co(ctx, p, data(out.data())); });
-        ASSERT_EQ(out, expected) << text << " cores " << cores << " " << testing::host_threads_name(host);
+        testing::run_cores(host, cores, 0,
+                           [&](const KernelCtx& ctx) { linear_co(ctx, p, data(out.data())); });
+        ASSERT_EQ(out, expected) << text << " cores " << cores << " "
+                                 << testing::host_threads_name(host);
       }
     }
     const int cores = uniform(rng, 2, 8), core = uniform(rng, 0, cores - 1);

@@ -1,5 +1,7 @@
 // Pooling: hand-derived reference cases, then the row-split variants against
 // the references on random shapes for every core count and schedule.
+#include "wren/kernels/pool.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -9,7 +11,6 @@
 #include "core_runner.h"
 #include "random_requant.h"
 #include "wren/kernels/parallel_split.h"
-#include "wren/kernels/pool.h"
 
 namespace wren::kernels {
 namespace {
@@ -94,15 +95,17 @@ PoolCase random_pool(std::mt19937& rng, bool average) {
   } while (p.in_h + p.pad_top + p.pad_bottom < p.k_h || p.in_w + p.pad_left + p.pad_right < p.k_w);
   p.out_h = (p.in_h + p.pad_top + p.pad_bottom - p.k_h) / p.stride_h + 1;
   p.out_w = (p.in_w + p.pad_left + p.pad_right - p.k_w) / p.stride_w + 1;
-  p.c = chance(rng, 0.1) ? uniform(rng, 60, 140) : uniform(rng, 1, 20);  // also > one 64-channel block
+  p.c = chance(rng, 0.1) ? uniform(rng, 60, 140)
+                         : uniform(rng, 1, 20);  // also > one 64-channel block
   p.in_type = chance(rng, 0.5) ? DType::u8 : DType::i8;
   p.out_type = average ? (chance(rng, 0.5) ? DType::u8 : DType::i8) : p.in_type;
   c.in = testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.c);
   c.rq = testing::random_requant(rng, p.c, p.out_type);
-  c.text = "in " + std::to_string(p.in_h) + "x" + std::to_string(p.in_w) + "x" + std::to_string(p.c) + " k " +
-           std::to_string(p.k_h) + "x" + std::to_string(p.k_w) + " s " + std::to_string(p.stride_h) + "," +
-           std::to_string(p.stride_w) + " pad " + std::to_string(p.pad_top) + std::to_string(p.pad_left) +
-           std::to_string(p.pad_bottom) + std::to_string(p.pad_right) + " " + dtype_name(p.in_type) + "->" +
+  c.text = "in " + std::to_string(p.in_h) + "x" + std::to_string(p.in_w) + "x" +
+           std::to_string(p.c) + " k " + std::to_string(p.k_h) + "x" + std::to_string(p.k_w) +
+           " s " + std::to_string(p.stride_h) + "," + std::to_string(p.stride_w) + " pad " +
+           std::to_string(p.pad_top) + std::to_string(p.pad_left) + std::to_string(p.pad_bottom) +
+           std::to_string(p.pad_right) + " " + dtype_name(p.in_type) + "->" +
            dtype_name(p.out_type);
   if (average) c.text.append(" ").append(testing::describe(c.rq));
   return c;
@@ -130,8 +133,9 @@ void check_pool_variant(bool average, unsigned seed) {
           }
         });
         for (std::size_t e = 0; e < out.size(); ++e) {
-          ASSERT_EQ(out[e], expected[e]) << "seed " << seed << " case " << i << " element " << e << " cores "
-                                         << cores << " " << testing::host_threads_name(host) << ": " << c.text;
+          ASSERT_EQ(out[e], expected[e])
+              << "seed " << seed << " case " << i << " element " << e << " cores " << cores << " "
+              << testing::host_threads_name(host) << ": " << c.text;
         }
       }
     }
@@ -148,13 +152,18 @@ void check_pool_variant(bool average, unsigned seed) {
       const int row = static_cast<int>(e / (static_cast<std::size_t>(c.p.out_w) * c.p.c));
       const bool mine = row >= rows.begin && row < rows.end;
       ASSERT_EQ(out[e], mine ? expected[e] : 0x5A)
-          << "core " << core << "/" << cores << (mine ? " own row " : " wrote foreign row ") << row << ": " << c.text;
+          << "core " << core << "/" << cores << (mine ? " own row " : " wrote foreign row ") << row
+          << ": " << c.text;
     }
   }
 }
 
-TEST(MaxPoolHo, MatchesReference) { check_pool_variant(false, 7001); }
-TEST(AvgPoolHo, MatchesReference) { check_pool_variant(true, 7002); }
+TEST(MaxPoolHo, MatchesReference) {
+  check_pool_variant(false, 7001);
+}
+TEST(AvgPoolHo, MatchesReference) {
+  check_pool_variant(true, 7002);
+}
 
 }  // namespace
 }  // namespace wren::kernels

@@ -72,7 +72,8 @@ inline Requant random_requant(std::mt19937& rng, int channels, DType out_type) {
 inline std::string describe(const Requant& rq) {
   std::string s = "requant{shift=" + std::to_string(rq.shift) + " lo=" + std::to_string(rq.lo) +
                   " hi=" + std::to_string(rq.hi) + " mul[0]=" + std::to_string(rq.mul[0]) +
-                  " add[0]=" + std::to_string(rq.add[0]) + " channels=" + std::to_string(rq.mul.size()) + "}";
+                  " add[0]=" + std::to_string(rq.add[0]) +
+                  " channels=" + std::to_string(rq.mul.size()) + "}";
   return s;
 }
 

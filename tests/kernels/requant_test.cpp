@@ -1,11 +1,11 @@
 // requant.h: the formula and each dialect's constructor against values
 // derived by hand from the dialect's own formula, and the contract checks.
+#include "wren/kernels/requant.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <vector>
-
-#include "wren/kernels/requant.h"
 
 namespace wren::kernels {
 namespace {
@@ -59,9 +59,9 @@ TEST(RequantFromQuantlab, FloorOfScaledSum) {
   const Requant rq = Requant::from_quantlab({5}, {-3}, 2, 0, 255);
   const RequantView v = rq.view();
   EXPECT_FALSE(v.per_channel);
-  EXPECT_EQ(v.apply(7, 0), 8);     // (35 - 3) / 4
-  EXPECT_EQ(v.apply(7, 31), 8);    // a per-tensor view broadcasts to every channel
-  EXPECT_EQ(v.apply(-7, 0), 0);    // floor(-9.5) = -10, clipped at 0
+  EXPECT_EQ(v.apply(7, 0), 8);   // (35 - 3) / 4
+  EXPECT_EQ(v.apply(7, 31), 8);  // a per-tensor view broadcasts to every channel
+  EXPECT_EQ(v.apply(-7, 0), 0);  // floor(-9.5) = -10, clipped at 0
   const Requant s = Requant::from_quantlab({5}, {-3}, 2, -128, 127);
   EXPECT_EQ(s.view().apply(-7, 0), -10);
 }

@@ -1,5 +1,7 @@
 // select.h: the predicates on named shapes, and every candidate they return
 // computes the reference result on that shape.
+#include "wren/kernels/select.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 
 #include "core_runner.h"
 #include "wren/kernels/conv2d.h"
-#include "wren/kernels/select.h"
 
 namespace wren::kernels {
 namespace {
@@ -44,12 +45,15 @@ TEST(Select, Depthwise) {
 }
 
 TEST(Select, ChannelSplitOnlyForSmallMapsWithManyChannels) {
-  EXPECT_TRUE(prefers_channel_split(conv(7, 128, 128, 3, 1, 1), 8));    // 7 rows, 16 channels per core
-  EXPECT_TRUE(prefers_channel_split(conv(13, 64, 64, 3, 1, 1), 8));     // 13 rows: 2 per core, 3 cores idle-ish
-  EXPECT_FALSE(prefers_channel_split(conv(25, 32, 32, 3, 1, 1), 8));    // 4 channels per core: im2col dominates
-  EXPECT_FALSE(prefers_channel_split(conv(200, 1, 32, 5, 2, 2), 8));    // 100 rows
-  EXPECT_FALSE(prefers_channel_split(conv(7, 128, 128, 3, 1, 1), 1));   // one core: nothing to split
-  EXPECT_FALSE(prefers_channel_split(conv(16, 64, 64, 3, 1, 1), 8));    // 16 rows split evenly
+  EXPECT_TRUE(
+      prefers_channel_split(conv(7, 128, 128, 3, 1, 1), 8));  // 7 rows, 16 channels per core
+  EXPECT_TRUE(prefers_channel_split(conv(13, 64, 64, 3, 1, 1),
+                                    8));  // 13 rows: 2 per core, 3 cores idle-ish
+  EXPECT_FALSE(prefers_channel_split(conv(25, 32, 32, 3, 1, 1),
+                                     8));  // 4 channels per core: im2col dominates
+  EXPECT_FALSE(prefers_channel_split(conv(200, 1, 32, 5, 2, 2), 8));   // 100 rows
+  EXPECT_FALSE(prefers_channel_split(conv(7, 128, 128, 3, 1, 1), 1));  // one core: nothing to split
+  EXPECT_FALSE(prefers_channel_split(conv(16, 64, 64, 3, 1, 1), 8));   // 16 rows split evenly
 }
 
 TEST(Select, CandidatesPutTheSpecialisedKernelFirst) {
@@ -66,7 +70,8 @@ TEST(Select, CandidatesPutTheSpecialisedKernelFirst) {
 }
 
 TEST(Select, SupportsMatchesThePredicates) {
-  const Conv2dParams pw = conv(8, 16, 32, 1, 2, 0), dw = conv(8, 16, 16, 3, 1, 1, 16), general = conv(8, 16, 32, 3, 1, 1);
+  const Conv2dParams pw = conv(8, 16, 32, 1, 2, 0), dw = conv(8, 16, 16, 3, 1, 1, 16),
+                     general = conv(8, 16, 32, 3, 1, 1);
   EXPECT_TRUE(conv2d_supports(KernelId::conv2d_pointwise_howo, pw));
   EXPECT_FALSE(conv2d_supports(KernelId::conv2d_pointwise_howo, general));
   EXPECT_TRUE(conv2d_supports(KernelId::conv2d_depthwise_co, dw));
@@ -75,21 +80,25 @@ TEST(Select, SupportsMatchesThePredicates) {
   EXPECT_TRUE(conv2d_supports(KernelId::conv2d_im2col_co, pw));
   EXPECT_FALSE(conv2d_supports(KernelId::maxpool_ho, general));
   for (const auto& p : {pw, dw, general}) {
-    for (KernelId id : conv2d_candidates(p, 8)) EXPECT_TRUE(conv2d_supports(id, p)) << kernel_name(id);
+    for (KernelId id : conv2d_candidates(p, 8))
+      EXPECT_TRUE(conv2d_supports(id, p)) << kernel_name(id);
   }
 }
 
 TEST(Select, EveryCandidateComputesTheReference) {
   std::mt19937 rng(404);
-  const Conv2dParams shapes[] = {conv(9, 16, 24, 1, 2, 0), conv(7, 12, 12, 3, 1, 1, 12), conv(7, 40, 40, 3, 1, 1),
-                                 conv(11, 3, 8, 5, 2, 2), conv(6, 8, 12, 3, 2, 1, 4)};
+  const Conv2dParams shapes[] = {conv(9, 16, 24, 1, 2, 0), conv(7, 12, 12, 3, 1, 1, 12),
+                                 conv(7, 40, 40, 3, 1, 1), conv(11, 3, 8, 5, 2, 2),
+                                 conv(6, 8, 12, 3, 2, 1, 4)};
   for (const Conv2dParams& p : shapes) {
     ASSERT_EQ(validate_conv2d(p), "");
     for (int cores : {1, 5, 8}) {
       const auto candidates = conv2d_candidates(p, cores);
       ASSERT_FALSE(candidates.empty());
-      const auto in = testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
-      const auto w = testing::random_weights(rng, static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
+      const auto in =
+          testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
+      const auto w = testing::random_weights(
+          rng, static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group());
       Conv2dParams raw = p;
       raw.out_type = DType::i32;
       const std::size_t n = static_cast<std::size_t>(p.out_h) * p.out_w * p.out_c;
@@ -97,8 +106,11 @@ TEST(Select, EveryCandidateComputesTheReference) {
       conv2d_ref(raw, {in.data(), w.data(), nullptr, {}, expected.data()});
       for (KernelId id : candidates) {
         std::vector<int32_t> out(n, 0x5A5A5A5A);
-        testing::run_cores(testing::HostThreads::one, cores, conv2d_scratch_bytes(id, p),
-                           [&](const KernelCtx& ctx) { conv2d_kernel(id)(ctx, raw, {in.data(), w.data(), nullptr, {}, out.data()}); });
+        testing::run_cores(
+            testing::HostThreads::one, cores, conv2d_scratch_bytes(id, p),
+            [&](const KernelCtx& ctx) {
+              conv2d_kernel(id)(ctx, raw, {in.data(), w.data(), nullptr, {}, out.data()});
+            });
         EXPECT_EQ(out, expected) << kernel_name(id) << " cores " << cores;
       }
     }

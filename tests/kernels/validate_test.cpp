@@ -36,9 +36,14 @@ TEST(ValidateConv2d, RejectsEachRule) {
   EXPECT_NE(bad([](Conv2dParams& p) { p.k_h = 0; }), "");
   EXPECT_NE(bad([](Conv2dParams& p) { p.stride_w = 0; }), "");
   EXPECT_NE(bad([](Conv2dParams& p) { p.pad_left = -1; }), "");
-  EXPECT_NE(bad([](Conv2dParams& p) { p.out_h = 101; }), "");  // last window leaves the padded input
+  EXPECT_NE(bad([](Conv2dParams& p) { p.out_h = 101; }),
+            "");  // last window leaves the padded input
   EXPECT_NE(bad([](Conv2dParams& p) { p.pad_right = 0; }), "");  // 2 + 200 < 99 * 2 + 5
-  EXPECT_NE(bad([](Conv2dParams& p) { p.groups = 3; p.in_c = 3; }), "");  // 3 does not divide 32
+  EXPECT_NE(bad([](Conv2dParams& p) {
+              p.groups = 3;
+              p.in_c = 3;
+            }),
+            "");  // 3 does not divide 32
   EXPECT_NE(bad([](Conv2dParams& p) { p.groups = 0; }), "");
   EXPECT_NE(bad([](Conv2dParams& p) { p.in_type = DType::i32; }), "");
 }

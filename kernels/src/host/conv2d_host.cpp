@@ -69,8 +69,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
     const int8_t* w0 = w;
     const int8_t* w1 = w + block_stride;
     for (int s = 0; s < steps; ++s) {
-      const __m512i v0 = _mm512_load_si512(w0 + static_cast<std::size_t>(s) * 64);
-      const __m512i v1 = _mm512_load_si512(w1 + static_cast<std::size_t>(s) * 64);
+      const __m512i v0 = _mm512_loadu_si512(w0 + static_cast<std::size_t>(s) * 64);
+      const __m512i v1 = _mm512_loadu_si512(w1 + static_cast<std::size_t>(s) * 64);
       for (int p = 0; p < kPixels; ++p) {
         int32_t x;
         std::memcpy(&x, col + static_cast<std::size_t>(p) * k4 + s * 4, 4);
@@ -87,7 +87,7 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
     __m512i a[kPixels];
     for (int p = 0; p < kPixels; ++p) a[p] = _mm512_setzero_si512();
     for (int s = 0; s < steps; ++s) {
-      const __m512i v0 = _mm512_load_si512(w + static_cast<std::size_t>(s) * 64);
+      const __m512i v0 = _mm512_loadu_si512(w + static_cast<std::size_t>(s) * 64);
       for (int p = 0; p < kPixels; ++p) {
         int32_t x;
         std::memcpy(&x, col + static_cast<std::size_t>(p) * k4 + s * 4, 4);

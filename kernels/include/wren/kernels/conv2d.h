@@ -3,7 +3,8 @@
 // sums when the input channels are tiled).
 //
 // out[y][x][o] = rq( acc_in[y][x][o]
-//                    + sum_{ky,kx,i} in[y*sh + ky - pt][x*sw + kx - pl][g*Ig + i] * w[o][ky][kx][i] )
+//                    + sum_{ky,kx,i} in[y*sh + ky - pt][x*sw + kx - pl][g*Ig + i] * w[o][ky][kx][i]
+//                    )
 // with g = o / (out_c / groups), Ig = in_c / groups, and input positions
 // outside [0, in_h) x [0, in_w) contributing zero (zero padding).
 //
@@ -47,11 +48,11 @@ struct Conv2dParams {
 };
 
 struct Conv2dData {
-  const void* in = nullptr;          // [in_h][in_w][in_c] of in_type
-  const int8_t* weights = nullptr;   // [out_c][k_h][k_w][in_c / groups]
-  const int32_t* acc_in = nullptr;   // optional [out_h][out_w][out_c] partial sums
-  RequantView rq{};                  // per output channel; unused when out_type == i32
-  void* out = nullptr;               // [out_h][out_w][out_c] of out_type
+  const void* in = nullptr;         // [in_h][in_w][in_c] of in_type
+  const int8_t* weights = nullptr;  // [out_c][k_h][k_w][in_c / groups]
+  const int32_t* acc_in = nullptr;  // optional [out_h][out_w][out_c] partial sums
+  RequantView rq{};                 // per output channel; unused when out_type == i32
+  void* out = nullptr;              // [out_h][out_w][out_c] of out_type
 };
 
 // Empty when the geometry is consistent (positive sizes, groups divide both
