@@ -102,9 +102,21 @@ std::string validate_pool2d(const Pool2dParams& p) {
     return "pool2d padding must be smaller than the kernel";
   }
   if (!is_8bit(p.in_type) || !is_8bit(p.out_type)) return "pool2d types must be u8 or i8";
+  if (int64_t{p.k_h} * p.k_w * 255 > detail::kInt32Max) {
+    return "pool2d window can overflow the int32 sum";
+  }
   if (int64_t{p.in_h} * p.in_w * p.c >= kMaxElements ||
       int64_t{p.out_h} * p.out_w * p.c >= kMaxElements) {
     return "pool2d tensors exceed 2^31 elements";
+  }
+  return {};
+}
+
+std::string validate_maxpool(const Pool2dParams& p) {
+  if (auto e = validate_pool2d(p); !e.empty()) return e;
+  if (p.out_type != p.in_type) {
+    return std::string("maxpool output type ") + dtype_name(p.out_type) +
+           " must equal input type " + dtype_name(p.in_type);
   }
   return {};
 }

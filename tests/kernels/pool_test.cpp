@@ -115,7 +115,7 @@ void check_pool_variant(bool average, unsigned seed) {
   std::mt19937 rng(seed);
   for (int i = 0; i < 250; ++i) {
     const PoolCase c = random_pool(rng, average);
-    ASSERT_EQ(validate_pool2d(c.p), "") << c.text;
+    ASSERT_EQ(average ? validate_pool2d(c.p) : validate_maxpool(c.p), "") << c.text;
     std::vector<uint8_t> expected(c.out_elems());
     if (average) {
       avgpool_ref(c.p, c.rq.view(), c.in.data(), expected.data());

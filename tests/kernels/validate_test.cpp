@@ -81,6 +81,18 @@ TEST(ValidatePool2d, RulesIncludingPaddingSmallerThanKernel) {
   EXPECT_NE(validate_pool2d(q), "");
 }
 
+TEST(ValidateMaxpool, OutputTypeMustEqualInputType) {
+  Pool2dParams p;
+  p.in_h = p.in_w = 8, p.c = 4, p.out_h = p.out_w = 4;
+  p.in_type = p.out_type = DType::i8;
+  EXPECT_EQ(validate_maxpool(p), "");
+  p.out_type = DType::u8;
+  EXPECT_NE(validate_maxpool(p), "");
+  EXPECT_EQ(validate_pool2d(p), "");  // fine for an average pool
+  p.out_h = 9;
+  EXPECT_NE(validate_maxpool(p), "");
+}
+
 TEST(ValidateAdd, ChecksShiftsAndInt64Headroom) {
   AddParams p;
   p.pixels = 4, p.c = 3;

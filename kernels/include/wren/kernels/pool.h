@@ -23,6 +23,8 @@ struct Pool2dParams {
 };
 
 std::string validate_pool2d(const Pool2dParams& p);
+// validate_pool2d() plus max pooling's own rule: out_type == in_type.
+std::string validate_maxpool(const Pool2dParams& p);
 
 void maxpool_ref(const Pool2dParams& p, const void* in, void* out);
 void maxpool_ho(const KernelCtx& ctx, const Pool2dParams& p, const void* in, void* out);
