@@ -82,8 +82,9 @@ inline int32_t dot_1x1(const T* a, const int8_t* w, int k_len) {
   return s;
 }
 
+template <class Store>
 struct Epilogue {
-  OutputStore store;
+  Store store;
   const int32_t* acc_in;
 
   void operator()(std::size_t index, int32_t sum, int channel) const {
@@ -93,12 +94,11 @@ struct Epilogue {
 
 // Output pixels [pixels.begin, pixels.end) (row-major over out_h x out_w)
 // and output channels [channels.begin, channels.end).
-template <class T, class Columns>
-void conv2d_blocked(const Conv2dParams& p, const Conv2dData& d, Range pixels, Range channels,
-                    Columns& columns) {
+template <class T, class Columns, class Epi>
+void conv2d_blocked_typed(const Conv2dParams& p, const Conv2dData& d, Range pixels, Range channels,
+                          Columns& columns, const Epi& epi) {
   const int k_len = p.k_h * p.k_w * p.in_c_per_group();
   const int out_cg = p.out_c_per_group();
-  const Epilogue epi{OutputStore{p.out_type, d.rq, d.out}, d.acc_in};
   if (pixels.empty() || channels.empty()) return;
   const int g_first = channels.begin / out_cg;
   const int g_last = (channels.end - 1) / out_cg;
@@ -141,6 +141,16 @@ void conv2d_blocked(const Conv2dParams& p, const Conv2dData& d, Range pixels, Ra
       }
     }
   }
+}
+
+// The output type is fixed at compile time so the epilogue does not branch on it.
+template <class T, class Columns>
+void conv2d_blocked(const Conv2dParams& p, const Conv2dData& d, Range pixels, Range channels,
+                    Columns& columns) {
+  with_output_store(p.out_type, d.rq, d.out, [&](auto store) {
+    conv2d_blocked_typed<T>(p, d, pixels, channels, columns,
+                            Epilogue<decltype(store)>{store, d.acc_in});
+  });
 }
 
 }  // namespace wren::kernels::detail

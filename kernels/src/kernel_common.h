@@ -3,6 +3,7 @@
 // kernel (reference and optimised) uses so their epilogues cannot diverge.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -51,6 +52,35 @@ struct OutputStore {
     }
   }
 };
+
+// OutputStore with the output type fixed at compile time, for inner loops.
+template <DType Out>
+struct TypedStore {
+  RequantView rq;
+  void* out;
+
+  void operator()(std::size_t index, int32_t acc, int channel) const {
+    if constexpr (Out == DType::i32) {
+      static_cast<int32_t*>(out)[index] = acc;
+    } else if constexpr (Out == DType::u8) {
+      static_cast<uint8_t*>(out)[index] =
+          static_cast<uint8_t>(saturate(rq.apply(acc, channel), 0, 255));
+    } else {
+      static_cast<int8_t*>(out)[index] =
+          static_cast<int8_t>(saturate(rq.apply(acc, channel), -128, 127));
+    }
+  }
+};
+
+// Calls fn(TypedStore<t>{rq, out}).
+template <class Fn>
+void with_output_store(DType t, const RequantView& rq, void* out, Fn&& fn) {
+  switch (t) {
+    case DType::i32: fn(TypedStore<DType::i32>{rq, out}); break;
+    case DType::i8: fn(TypedStore<DType::i8>{rq, out}); break;
+    default: fn(TypedStore<DType::u8>{rq, out}); break;
+  }
+}
 
 // Largest |x * w| of one product for an input type and int8 weights.
 constexpr int64_t max_abs_product(DType in_type) {
