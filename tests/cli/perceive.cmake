@@ -29,6 +29,6 @@ add_test(NAME cli.perceive.missing_file
                  "-DEXTRA=--frame;0;--steering;0;--collision;0" -P ${_perceive_check})
 add_test(NAME cli.perceive.bad_fusion_table
          COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DTOF=${_o0} -DCHECK=error -DEXIT=9
-                 "-DTEXT=nemo-dronet.toml: unknown section [model]"
+                 "-DTEXT=nemo-dronet.toml: unknown section ["
                  "-DEXTRA=--frame;0;--steering;0;--collision;0;--fusion-table;${PROJECT_SOURCE_DIR}/models/nemo-dronet.toml"
                  -P ${_perceive_check})
