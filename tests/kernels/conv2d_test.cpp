@@ -452,6 +452,53 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
   }
 }
 
+// How the tiler splits input channels: a first tile writes raw i32 partial
+// sums, the last one adds them through acc_in and requantizes. The result
+// must equal the untiled convolution.
+TEST(Conv2dVariants, InputChannelTilesChainThroughAccIn) {
+  std::mt19937 rng(kSeed + 3);
+  for (int i = 0; i < 40; ++i) {
+    ConvCase full = random_conv(rng, Shape::general);
+    if (full.p.in_c < 2) continue;
+    if (full.p.out_type == DType::i32) full.p.out_type = DType::u8;
+    full.acc_in.clear();
+    full.text = describe(full.p) + " " + testing::describe(full.rq);
+    const Conv2dParams& p = full.p;
+    const int split = uniform(rng, 1, p.in_c - 1);
+    const std::vector<uint8_t> expected = reference(full);
+    // Channel tile [c0, c1) of the input and of the weights.
+    auto tile = [&](int c0, int c1, DType out_type) {
+      ConvCase t = full;
+      t.p.in_c = c1 - c0;
+      t.p.out_type = out_type;
+      t.in.clear();
+      for (std::size_t px = 0; px < static_cast<std::size_t>(p.in_h) * p.in_w; ++px) {
+        for (int c = c0; c < c1; ++c) t.in.push_back(full.in[px * p.in_c + c]);
+      }
+      t.w.clear();
+      for (std::size_t row = 0; row < static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w; ++row) {
+        for (int c = c0; c < c1; ++c) t.w.push_back(full.w[row * p.in_c + c]);
+      }
+      return t;
+    };
+    const ConvCase first = tile(0, split, DType::i32);
+    ConvCase last = tile(split, p.in_c, p.out_type);
+    const int cores = uniform(rng, 1, 8);
+    std::vector<uint8_t> partial(first.out_bytes());
+    testing::run_cores(
+        testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(first.p),
+        [&](const KernelCtx& ctx) { conv2d_im2col_ho(ctx, first.p, first.data(partial.data())); });
+    last.acc_in.resize(last.out_elems());
+    std::memcpy(last.acc_in.data(), partial.data(), partial.size());
+    std::vector<uint8_t> out(last.out_bytes());
+    testing::run_cores(
+        testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(last.p),
+        [&](const KernelCtx& ctx) { conv2d_im2col_co(ctx, last.p, last.data(out.data())); });
+    EXPECT_EQ(compare(full, expected, out), "")
+        << "split at channel " << split << ": " << full.text;
+  }
+}
+
 TEST(Conv2dVariants, ScratchBytesAreTwoColumnsOfOneGroup) {
   Conv2dParams p = simple(9, 9, 12, 8, 3);
   p.groups = 4;
