@@ -1,6 +1,7 @@
 #include "wren/backend/report.h"
 
 #include <algorithm>
+#include <map>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -221,6 +222,7 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
     const int y = base_y - bars_h * k / 4;
     cv::line(img, {left - 4, y}, {left, y}, black);
     text(fmt::format("{:.0f}k", static_cast<double>(max_cycles) * k / 4 / 1e3), 5, y + 4, 0.4, black);
+    cv::line(img, {left, y}, {width - right, y}, cv::Scalar(235, 235, 235));
   }
   text("cycles per layer", left + 5, bars_top - 8, 0.45, black);
   const int legend_x = width - right - 330;
@@ -256,7 +258,21 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
   cv::rectangle(img, {left, map_top}, {width - right, map_bottom}, grey);
   for (int k = 0; k <= 4; ++k) {
     const int y = map_bottom - map_h * k / 4;
-    text(fmt::format("{:.0f}k", static_cast<double>(peak) * k / 4 / 1024), 5, y + 4, 0.4, black);
+    text(fmt::format("{:.0f} KiB", static_cast<double>(peak) * k / 4 / 1024), 5, y + 4, 0.4, black);
+  }
+  // Activations are labelled by the layer producing them (tensor names are often ONNX ids).
+  std::map<std::string, std::string> producer;
+  if (plan.nodes() && plan.tensors()) {
+    for (const fb::Node* node : *plan.nodes()) {
+      const auto id = static_cast<flatbuffers::uoffset_t>(node->output());
+      if (id < plan.tensors()->size() && plan.tensors()->Get(id)->name() && node->name()) {
+        producer[plan.tensors()->Get(id)->name()->str()] = node->name()->str() + " out";
+      }
+    }
+    const auto in = static_cast<flatbuffers::uoffset_t>(plan.input());
+    if (in < plan.tensors()->size() && plan.tensors()->Get(in)->name()) {
+      producer[plan.tensors()->Get(in)->name()->str()] = "network input";
+    }
   }
   if (plan.memory_map()) {
     for (const fb::MemoryRegion* m : *plan.memory_map()) {
@@ -273,8 +289,11 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
       cv::rectangle(img, {x0, y0}, {x1, y1}, fill, cv::FILLED);
       cv::rectangle(img, {x0, y0}, {x1, y1}, grey);
       if (y1 - y0 >= 12 && m->name()) {
-        text(m->name()->str().substr(0, static_cast<std::size_t>(std::max(4, (x1 - x0) / 7))), x0 + 3,
-             (y0 + y1) / 2 + 4, 0.34, black);
+        std::string label = m->name()->str();
+        if (m->kind() == fb::RegionKind::activation && producer.count(label)) label = producer[label];
+        label = fmt::format("{} {}K", label, (m->bytes() + 1023) / 1024);
+        text(label.substr(0, static_cast<std::size_t>(std::max(4, (x1 - x0) / 7))), x0 + 3, (y0 + y1) / 2 + 4,
+             0.34, black);
       }
     }
   }
