@@ -6,6 +6,8 @@ namespace wren::cli {
 
 void register_commands(CLI::App& app) {
   add_check_command(app);
+  add_compile_command(app);
+  add_report_command(app);
   add_verify_command(app);
   add_perceive_command(app);
 }
