@@ -7,6 +7,7 @@
 //     team.barrier();                // all 8 cores meet here
 //     consume(core_id);
 //   });
+//   team.fork_independent(run_kernel_share);  // no barriers: cheaper, see below
 //
 // Contract:
 // - Each emulated core is its own host thread, started once and reused by
@@ -23,8 +24,8 @@
 //   abort that the team swallows), and fork() rethrows the exception of the
 //   lowest failing core id on the calling thread. The team stays usable.
 // - fork() is not reentrant: calling it (or fork_independent()) from a
-//   forked function is an ErrorCode::internal error. Concurrent fork() calls from several outside
-//   threads are serialised.
+//   forked function is an ErrorCode::internal error. Concurrent fork() calls
+//   from several outside threads are serialised.
 // - The destructor joins all core threads; it must not run during a fork().
 #pragma once
 
