@@ -1,0 +1,195 @@
+// Damaged plans never crash the executor: truncation, bit flips, a wrong
+// identifier or version, and offsets or ids pointing outside their arenas
+// are each one Error(invalid_plan) (or, for bit flips the verifier cannot
+// see, a plan that still binds and runs inside its arenas).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "exec_support.h"
+#include "random_net.h"
+#include "wren/base/error.h"
+
+namespace wren::exec_test {
+namespace {
+
+using runtime::ExecMode;
+using runtime::ExecOptions;
+
+std::vector<uint8_t> small_plan() {
+  const ir::Graph g = RandomNetBuilder(12345).build();
+  return compile(g, 4000);
+}
+
+// Loads and binds `bytes`; returns the error code (or nullopt when the
+// plan binds and runs).
+std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode, std::string* message = nullptr) {
+  try {
+    runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"), ExecOptions{.mode = mode, .cores = 2, .host_threads = 2, .checked = mode == ExecMode::emulate});
+    const auto& in = ex.input_tensor();
+    std::vector<std::byte> input(in.bytes, std::byte{7});
+    ex.run(input);
+    return std::nullopt;
+  } catch (const Error& e) {
+    if (message) *message = e.what();
+    return e.code();
+  }
+}
+
+// Applies `edit` to the unpacked plan and re-serialises it.
+template <class Edit>
+std::vector<uint8_t> edited(const std::vector<uint8_t>& bytes, Edit edit) {
+  auto plan = load_plan_bytes(bytes, "p").unpack();
+  edit(*plan);
+  flatbuffers::FlatBufferBuilder b;
+  fb::FinishPlanBuffer(b, fb::Plan::Pack(b, plan.get()));
+  return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
+}
+
+void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& needle) {
+  for (ExecMode mode : {ExecMode::emulate, ExecMode::fast}) {
+    std::string message;
+    const auto code = try_run(bytes, mode, &message);
+    ASSERT_TRUE(code.has_value()) << needle << ": the damaged plan ran";
+    EXPECT_EQ(*code, ErrorCode::invalid_plan) << message;
+    EXPECT_NE(message.find(needle), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
+  }
+}
+
+TEST(CorruptPlans, TheUndamagedPlanRuns) {
+  EXPECT_FALSE(try_run(small_plan(), ExecMode::emulate).has_value());
+  EXPECT_FALSE(try_run(small_plan(), ExecMode::fast).has_value());
+}
+
+TEST(CorruptPlans, EveryTruncationIsInvalidPlan) {
+  const std::vector<uint8_t> plan = small_plan();
+  const std::size_t step = std::max<std::size_t>(1, plan.size() / 300);
+  for (std::size_t n = 0; n < plan.size(); n += step) {
+    const std::vector<uint8_t> cut(plan.begin(), plan.begin() + static_cast<std::ptrdiff_t>(n));
+    const auto code = try_run(cut, ExecMode::emulate);
+    ASSERT_TRUE(code.has_value()) << "truncated to " << n << " bytes ran";
+    EXPECT_EQ(*code, ErrorCode::invalid_plan) << n;
+  }
+}
+
+TEST(CorruptPlans, BitFlipsNeverCrash) {
+  const std::vector<uint8_t> plan = small_plan();
+  std::mt19937 rng(99);
+  int rejected = 0;
+  constexpr int kFlips = 400;
+  for (int i = 0; i < kFlips; ++i) {
+    std::vector<uint8_t> damaged = plan;
+    const std::size_t at = rng() % damaged.size();
+    damaged[at] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    const ExecMode mode = i % 2 == 0 ? ExecMode::emulate : ExecMode::fast;
+    std::string message;
+    const auto code = try_run(damaged, mode, &message);
+    if (code) {
+      // Values the verifier cannot judge (a weight, a requant constant) may
+      // still produce a plan that runs; anything else is a plan error.
+      EXPECT_TRUE(*code == ErrorCode::invalid_plan || *code == ErrorCode::invalid_config) << message;
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+TEST(CorruptPlans, WrongIdentifierIsInvalidPlan) {
+  std::vector<uint8_t> plan = small_plan();
+  std::memcpy(plan.data() + 4, "XXXX", 4);
+  expect_invalid_plan(plan, "file identifier");
+}
+
+TEST(CorruptPlans, WrongVersionIsInvalidPlan) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.schema_version = kPlanSchemaVersion + 1; }),
+                      "schema version");
+}
+
+TEST(CorruptPlans, TensorOutsideL2) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.tensors[0]->offset = p.target->l2_bytes - 4; }),
+                      "outside L2");
+}
+
+TEST(CorruptPlans, TileBufferOutsideL1) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->offset = p.target->l1_bytes; }),
+                      "outside L1");
+}
+
+TEST(CorruptPlans, TileBufferTooSmall) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->bytes = 1; }),
+                      "the params need");
+}
+
+TEST(CorruptPlans, DmaOutsideArena) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               auto& t = p.nodes[0]->tiles[0]->dma_in[0];
+                               t = fb::DmaTransfer(t.src_level(), p.target->l2_bytes - 1, t.dst_level(),
+                                                   t.dst_offset(), t.inner_bytes(), t.count_1(), t.src_stride_1(),
+                                                   t.dst_stride_1(), t.count_2(), t.src_stride_2(), t.dst_stride_2());
+                             }),
+                      "dma_in[0]");
+}
+
+TEST(CorruptPlans, DmaWrongDirection) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               auto& t = p.nodes[0]->tiles[0]->dma_out[0];
+                               t = fb::DmaTransfer(t.dst_level(), t.dst_offset(), t.src_level(), t.src_offset(),
+                                                   t.inner_bytes(), t.count_1(), t.dst_stride_1(), t.src_stride_1(),
+                                                   t.count_2(), t.dst_stride_2(), t.src_stride_2());
+                             }),
+                      "expected L1 -> L2");
+}
+
+TEST(CorruptPlans, UnknownKernelId) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->kernel = 200; }), "kernel table");
+}
+
+TEST(CorruptPlans, KernelOfAnotherOp) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               p.nodes[0]->kernel = static_cast<uint8_t>(
+                                   p.nodes[0]->op == fb::OpType::maxpool ? kernels::KernelId::add_howo
+                                                                         : kernels::KernelId::maxpool_ho);
+                             }),
+                      "does not run this op");
+}
+
+TEST(CorruptPlans, SegmentOutsideWeightsBlob) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               for (auto& n : p.nodes) {
+                                 if (n->segment) {
+                                   n->segment->blob_offset = static_cast<uint32_t>(p.weights.size());
+                                   return;
+                                 }
+                               }
+                             }),
+                      "weights blob");
+}
+
+TEST(CorruptPlans, TensorIdOutOfRange) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->output = 1000; }), "out of range");
+}
+
+TEST(CorruptPlans, HugeTargetArenaIsRefused) {
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }), "l3_bytes");
+}
+
+TEST(CorruptPlans, InvalidTileParams) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               auto& tp = p.nodes[0]->tiles[0]->params;
+                               if (auto* c = tp.AsConv2dParams()) c->out_h = 100000;
+                               if (auto* q = tp.AsPool2dParams()) q->out_h = 100000;
+                               if (auto* a = tp.AsAddParams()) a->c = -1;
+                               if (auto* l = tp.AsLinearParams()) l->in_features = -1;
+                             }),
+                      "tile 0");
+}
+
+}  // namespace
+}  // namespace wren::exec_test

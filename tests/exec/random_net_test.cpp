@@ -1,0 +1,90 @@
+// Random networks compiled at random L1 budgets: tiled emulation (random
+// cores and host threads, checked mode) == untiled reference executor ==
+// fast mode, every layer, bit for bit.
+#include <gtest/gtest.h>
+
+#include "exec_support.h"
+#include "random_net.h"
+#include "wren/base/error.h"
+
+namespace wren::exec_test {
+namespace {
+
+using runtime::ExecMode;
+using runtime::ExecOptions;
+
+// Compiles at a random budget; a budget too small for some layer is raised
+// until every layer fits (the tiler's does_not_fit names the minimum).
+std::vector<uint8_t> compile_somewhere(const ir::Graph& g, std::mt19937& rng, uint32_t& budget) {
+  budget = std::uniform_int_distribution<uint32_t>(1500, 40000)(rng);
+  for (;;) {
+    try {
+      return compile(g, budget);
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::does_not_fit || budget >= 64000) throw;
+      budget = std::min<uint32_t>(64000, budget * 2);
+    }
+  }
+}
+
+void expect_same_layers(const runtime::RunResult& r, const std::vector<ir::TensorData>& expected) {
+  ASSERT_EQ(r.layers.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_TRUE(same_layer(r.layers[i], expected[i])) << "layer " << i;
+}
+
+TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
+  constexpr int kNets = 60;
+  std::mt19937 rng(20261213);
+  int multi_tile_nets = 0;
+  for (int n = 0; n < kNets; ++n) {
+    const uint32_t seed = static_cast<uint32_t>(rng());
+    const ir::Graph g = RandomNetBuilder(seed).build();
+    uint32_t budget = 0;
+    const std::vector<uint8_t> plan = compile_somewhere(g, rng, budget);
+    const ir::TensorData input = random_input(g.tensor(g.input), seed);
+    const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
+    const int cores_choice[] = {1, 2, 3, 5, 8};
+    const int cores = cores_choice[rng() % 5];
+    const int threads = 1 + static_cast<int>(rng() % static_cast<uint32_t>(cores));
+    SCOPED_TRACE(fmt::format("net {} seed {} budget {} cores {} threads {}", n, seed, budget, cores, threads));
+    {
+      runtime::Executor ex = make_executor(
+          plan, ExecOptions{.mode = ExecMode::emulate, .cores = cores, .host_threads = threads, .checked = true,
+                            .keep_layer_outputs = true});
+      expect_same_layers(ex.run(as_bytes(input)), expected);
+      std::size_t tiles = 0;
+      for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();
+      multi_tile_nets += tiles > ex.plan().nodes.size() ? 1 : 0;
+    }
+    {
+      runtime::Executor ex = make_executor(
+          plan, ExecOptions{.mode = ExecMode::fast, .host_threads = threads, .keep_layer_outputs = true});
+      expect_same_layers(ex.run(as_bytes(input)), expected);
+    }
+    if (::testing::Test::HasFailure()) break;
+  }
+  // The random budgets must actually exercise tiling.
+  EXPECT_GT(multi_tile_nets, kNets / 3);
+}
+
+TEST(RandomNets, EveryHostIsaGivesTheReferenceBits) {
+  std::mt19937 rng(7);
+  for (int n = 0; n < 12; ++n) {
+    const uint32_t seed = static_cast<uint32_t>(rng());
+    const ir::Graph g = RandomNetBuilder(seed).build();
+    uint32_t budget = 0;
+    const std::vector<uint8_t> plan = compile_somewhere(g, rng, budget);
+    const ir::TensorData input = random_input(g.tensor(g.input), seed);
+    const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
+    for (auto isa : {kernels::host::Isa::portable, kernels::host::Isa::avx2, kernels::host::Isa::avx512_vnni}) {
+      if (!kernels::host::isa_supported(isa)) continue;
+      SCOPED_TRACE(fmt::format("net {} isa {}", n, kernels::host::isa_name(isa)));
+      runtime::Executor ex = make_executor(
+          plan, ExecOptions{.mode = ExecMode::fast, .host_threads = 2, .keep_layer_outputs = true, .isa = isa});
+      expect_same_layers(ex.run(as_bytes(input)), expected);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wren::exec_test
