@@ -32,3 +32,7 @@ add_test(NAME cli.perceive.bad_fusion_table
                  "-DTEXT=nemo-dronet.toml: unknown section ["
                  "-DEXTRA=--frame;0;--steering;0;--collision;0;--fusion-table;${PROJECT_SOURCE_DIR}/models/nemo-dronet.toml"
                  -P ${_perceive_check})
+add_test(NAME cli.perceive.nearest_time
+         COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DTOF=${_o0} -DCHECK=error -DEXIT=2
+                 "-DTEXT=exactly one of" "-DEXTRA=--frame;0;--time-ms;56570;--mode;local"
+                 -P ${_perceive_check})

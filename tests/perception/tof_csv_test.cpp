@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -129,6 +130,42 @@ TEST(ToFCsv, MalformedFilesNameTheLine) {
                {"f.csv:2:", "not an integer in range"});
   expect_error(parse(with_line(good, 2, std::string(200, '1'))), ErrorCode::invalid_data,
                {"f.csv:2:", "200 characters"});
+}
+
+TEST(ToFCsv, RandomCorruptionsParseOrFailCleanly) {
+  const std::string good = two_frames();
+  const std::string alphabet = "0123456789,-\n\r x";
+  std::mt19937 rng(11);
+  size_t rejected = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string text = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % text.size();
+      switch (rng() % 3) {
+        case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: text.erase(at, 1 + rng() % 8); break;
+        default: {
+          // Built by appends: GCC 12's -Wrestrict misfires on insert().
+          std::string next(text, 0, at);
+          next.push_back(alphabet[rng() % alphabet.size()]);
+          next.append(text, at, std::string::npos);
+          text.swap(next);
+          break;
+        }
+      }
+      if (text.empty()) text.push_back('x');
+    }
+    try {
+      const auto frames = parse_tof_csv(text, "fuzz");
+      EXPECT_FALSE(frames.empty());
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::invalid_data) << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("fuzz", 0), 0u) << e.what();
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 1000u);  // most corruptions are caught
 }
 
 TEST(ToFCsv, MissingFileIsAnIoError) {

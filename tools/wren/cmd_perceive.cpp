@@ -24,6 +24,7 @@ namespace p = wren::perception;
 struct PerceiveOptions {
   std::string tof_file;
   std::optional<int64_t> frame;
+  std::optional<int64_t> time_ms;
   bool all_frames = false;
   std::optional<float> steering;
   std::optional<float> collision;
@@ -90,8 +91,8 @@ void run_perceive(const PerceiveOptions& o) {
   }
   p::validate_perception(params);
 
-  if (o.frame.has_value() == o.all_frames) {
-    fail(ErrorCode::usage, "give exactly one of --frame K and --all-frames");
+  if (int{o.frame.has_value()} + int{o.time_ms.has_value()} + int{o.all_frames} != 1) {
+    fail(ErrorCode::usage, "give exactly one of --frame K, --time-ms T and --all-frames");
   }
   if (params.mode != p::PerceptionMode::local && (!o.steering || !o.collision)) {
     fail(ErrorCode::usage, "mode '{}' needs --steering and --collision (the CNN's outputs)",
@@ -121,6 +122,9 @@ void run_perceive(const PerceiveOptions& o) {
     }
     first = static_cast<size_t>(*o.frame);
     last = first + 1;
+  } else if (o.time_ms) {
+    first = formats::nearest_tof_frame(frames, *o.time_ms);
+    last = first + 1;
   }
 
   p::PerceptionState state;  // one flight: the low-pass runs across frames
@@ -146,6 +150,8 @@ void add_perceive_command(CLI::App& app) {
       "perceive", "Run the perception nodes (ToF local perception, fusion, velocity commands)");
   cmd->add_option("--tof", opts->tof_file, "state_ToF.csv of a flight")->required();
   cmd->add_option("--frame", opts->frame, "ToF frame index (0-based)");
+  cmd->add_option("--time-ms", opts->time_ms,
+                  "the ToF frame nearest this time in ms (e.g. a camera image's timestamp)");
   cmd->add_flag("--all-frames", opts->all_frames,
                 "run every frame in order (one state: low-pass across frames), one line each");
   cmd->add_option("--steering", opts->steering, "CNN steering θ in [-1, 1] (positive = left)");
