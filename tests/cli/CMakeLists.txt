@@ -1,3 +1,4 @@
 # Tests of the `wren` command line: plain add_test on $<TARGET_FILE:wren>, one
 # include per subcommand.
 include(${CMAKE_CURRENT_SOURCE_DIR}/perceive.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/verify.cmake)

@@ -42,8 +42,11 @@ void run_check(const CheckOptions& o) {
   if (!o.dialect.empty()) options.dialect = ir::dialect_from_name(o.dialect);
   const ir::PassHooks hooks = ir::print_after_hooks(o.print_after, frontend::import_pass_names());
   const frontend::CheckReport report = frontend::check_onnx(o.model, options);
-  std::size_t width = 4;
-  for (const auto& s : report.nodes) width = std::max(width, s.node.size());
+  std::size_t width = 4, op_width = 4;
+  for (const auto& s : report.nodes) {
+    width = std::max(width, s.node.size());
+    op_width = std::max(op_width, s.op_type.size());
+  }
   int supported = 0;
   std::set<std::string> ops;
   for (std::size_t i = 0; i < report.nodes.size(); ++i) {
@@ -51,7 +54,7 @@ void run_check(const CheckOptions& o) {
     using Kind = frontend::NodeStatus::Kind;
     if (s.kind == Kind::fused || s.kind == Kind::constant || s.kind == Kind::head) ++supported;
     if (s.kind == Kind::fused && !s.wren_op.empty()) ops.insert(s.wren_op);
-    fmt::print("{:>4}  {:<{}}  {:<10} {}\n", i, s.node, width, s.op_type, status_text(s));
+    fmt::print("{:>4}  {:<{}}  {:<{}}  {}\n", i, s.node, width, s.op_type, op_width, status_text(s));
   }
   fmt::print("{} dialect: {}/{} nodes supported, {} wren ops\n",
              report.dialect ? ir::dialect_name(*report.dialect) : "unknown", supported,

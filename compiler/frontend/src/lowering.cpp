@@ -58,7 +58,7 @@ ir::Dialect detect_dialect(const OnnxModel& m) {
       value = n.output(0);
     }
     fail(ErrorCode::invalid_model,
-         "{}: cannot detect the dialect: node {} is followed by {}, neither a NEMO chain (Mul -> Add "
+         "{}: cannot detect the dialect: the chain from node {} is {}, neither a NEMO chain (Mul -> Add "
          "-> Cast -> Mul -> Div -> Clip) nor a Quantlab one (Mul -> Add -> Div -> Floor -> Clip); "
          "float models need calibration, or force one with --dialect",
          m.path().string(), m.node_label(i), seen);
@@ -838,6 +838,13 @@ ir::Graph Lowering::run() {
   if (shape.size() != 4 || shape[0] != 1 || shape[1] <= 0 || shape[2] <= 0 || shape[3] <= 0) {
     fail(ErrorCode::invalid_model, "{}: input '{}' has shape {}, expected [1, C, H, W]", file,
          in.name(), dims_text(shape));
+  }
+  // Keeps int dimensions exact and a tiny file from asking for a huge tensor.
+  constexpr int64_t kMaxInputElements = int64_t{1} << 26;
+  if (shape[1] > kMaxInputElements || shape[2] > kMaxInputElements || shape[3] > kMaxInputElements ||
+      shape[1] * shape[2] > kMaxInputElements || shape[1] * shape[2] * shape[3] > kMaxInputElements) {
+    fail(ErrorCode::invalid_model, "{}: input '{}' has shape {}, more than {} elements (kMaxInputElements)",
+         file, in.name(), dims_text(shape), kMaxInputElements);
   }
   graph_.input = graph_.add_tensor(ir::Tensor{
       in.name(),

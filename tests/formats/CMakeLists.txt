@@ -1,0 +1,2 @@
+wren_add_test(wren_formats_tests dory_golden_test.cpp)
+target_link_libraries(wren_formats_tests PRIVATE wren_formats)
