@@ -10,6 +10,7 @@ void register_commands(CLI::App& app) {
   add_report_command(app);
   add_verify_command(app);
   add_perceive_command(app);
+  add_accuracy_command(app);
 }
 
 }  // namespace wren::cli

@@ -12,6 +12,7 @@ void register_commands(CLI::App& app);
 void add_perceive_command(CLI::App& app);
 void add_check_command(CLI::App& app);
 void add_verify_command(CLI::App& app);
+void add_accuracy_command(CLI::App& app);
 void add_compile_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 

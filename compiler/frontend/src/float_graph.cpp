@@ -370,14 +370,18 @@ class FloatReader {
       auto& slot = it->second.sigmoid ? collision : steering;
       if (slot) fail(ErrorCode::invalid_model, "{}: two outputs claim the same head role", m_.path().string());
       slot = it->second;
+      (it->second.sigmoid ? g_.collision_value : g_.steering_value) = o;
     }
     if (steering) g_.heads.steering_index = steering->index;
     if (collision) {
       g_.heads.collision_index = collision->index;
       g_.heads.collision_sigmoid = true;
     } else if (steering) {
-      g_.heads.collision_index = steering->index == 0 ? 1 : 0;
-      g_.heads.collision_sigmoid = false;
+      fail(ErrorCode::invalid_model, "{}: no Sigmoid collision head beside the steering output", m_.path().string());
+    }
+    if (steering.has_value() != collision.has_value()) {
+      fail(ErrorCode::invalid_model, "{}: expected a steering Gather and a collision Gather -> Sigmoid as outputs",
+           m_.path().string());
     }
   }
 

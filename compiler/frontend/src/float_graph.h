@@ -54,6 +54,9 @@ struct FloatGraph {
   int input = -1;            // tensor id of the network input
   int output = -1;           // tensor id of the linear op's output (raw heads)
   ir::OutputHeads heads;
+  // ONNX graph outputs of the two heads (after Gather / Sigmoid); empty when
+  // the linear op's output is itself the graph output.
+  std::string steering_value, collision_value;
 
   const FloatTensor& tensor(int id) const { return tensors.at(static_cast<std::size_t>(id)); }
 };

@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "float_graph.h"
 #include "lowering.h"
 #include "onnx_model.h"
 #include "wren/base/error.h"
@@ -30,6 +31,9 @@ std::vector<std::string> import_pass_names() {
 ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options,
                       const ir::PassHooks& hooks) {
   const OnnxModel m(model);
+  if (options.dialect == ir::Dialect::float_ptq || (!options.dialect && is_float_model(m))) {
+    return quantize_onnx_detailed(model, options.quantize, hooks).graph;  // post-training quantization
+  }
   const ir::Dialect dialect = options.dialect ? *options.dialect : detect_dialect(m);
   if (dialect == ir::Dialect::float_ptq) {
     fail(ErrorCode::invalid_model, "{}: the float + calibration path is not handled by import_onnx",

@@ -23,11 +23,16 @@
 
 #include "wren/ir/ir.h"
 #include "wren/ir/pass.h"
+#include "wren/frontend/quantize.h"
 
 namespace wren::frontend {
 
 struct ImportOptions {
   std::optional<ir::Dialect> dialect;  // detected from the node patterns when empty
+  // Float models (dialect float_ptq, detected when the model has
+  // BatchNormalization or float weights and no integer markers) are quantized
+  // from quantize.calibration; without calibration images import fails.
+  QuantizeOptions quantize;
 };
 
 // Reads, lowers and validates (passes "import", "infer-shapes", "prune").

@@ -1,0 +1,86 @@
+// What post-training quantization cost: the quantized graph against the float
+// model on a set of images (steering MAE / RMSE, collision-probability MAE,
+// agreement of the CNN class left / straight / right at η, per-layer SQNR).
+//
+//   frontend::AccuracyOptions o;                       // η = 0.1, pixel / 255
+//   frontend::AccuracyReport r = frontend::measure_accuracy(graph, "pulp_dronet_v2.onnx", images, o);
+//
+// The quantized network runs through run_quantized(), the one integer runner
+// (today the IR reference executor; the plan runtime plugs in there).
+#pragma once
+
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "wren/formats/image.h"
+#include "wren/frontend/float_reference.h"
+#include "wren/frontend/quantize.h"
+#include "wren/ir/ir.h"
+#include "wren/ir/reference_executor.h"
+#include "wren/perception/crop.h"
+
+namespace wren::frontend {
+
+// Runs `graph` on an image of the input's size (uint8 pixels); the output of
+// ops[i] at index i.
+std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image);
+
+// The heads in real units from run_quantized()'s result: raw int32 times the
+// output tensor's scale; sigmoid on the collision head when the graph says so.
+HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs);
+
+struct LayerSqnr {
+  std::string name;
+  double sqnr_db = 0.0;  // 10 log10(Σ ref² / Σ (ref − dequantized)²) over all images
+};
+
+struct AccuracyReport {
+  int images = 0;
+  double steering_mae = 0.0;
+  double steering_rmse = 0.0;
+  double collision_mae = 0.0;
+  double max_steering_error = 0.0;
+  double max_collision_error = 0.0;
+  int decisions_differ = 0;         // images whose CNN class differs
+  double decision_agreement = 1.0;  // share of images with the same CNN class
+  float eta = 0.1f;
+  std::vector<LayerSqnr> layers;
+};
+
+// Accumulates image by image.
+class AccuracyMeter {
+ public:
+  explicit AccuracyMeter(float eta = 0.1f) : eta_(eta) {}
+  void add_heads(const HeadValues& reference, const HeadValues& quantized);
+  // `reference` and `quantized` hold the same layer in HWC order;
+  // quantized = integer * scale.
+  void add_layer(const std::string& name, std::span<const float> reference, const ir::TensorData& quantized,
+                 double scale);
+  AccuracyReport report() const;
+
+ private:
+  struct Layer {
+    std::string name;
+    double signal = 0.0, noise = 0.0;
+  };
+  float eta_;
+  int images_ = 0, differ_ = 0;
+  double steer_abs_ = 0.0, steer_sq_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0, col_max_ = 0.0;
+  std::vector<Layer> layers_;
+};
+
+struct AccuracyOptions {
+  double input_scale = 1.0 / 255.0;
+  perception::CropParams crop;  // camera frames are cropped to the network input
+  float eta = 0.1f;
+  bool per_layer = true;        // SQNR per layer (runs wren's float executor too)
+  ProgressFn progress;
+};
+
+// Float model by OpenCV DNN, quantized graph by run_quantized(), on every image.
+AccuracyReport measure_accuracy(const ir::Graph& quantized, const std::filesystem::path& float_model,
+                                const std::vector<std::filesystem::path>& images, const AccuracyOptions& options);
+
+}  // namespace wren::frontend

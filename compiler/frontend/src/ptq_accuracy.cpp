@@ -1,0 +1,125 @@
+#include "wren/frontend/ptq_accuracy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "wren/base/error.h"
+#include "wren/perception/direction.h"
+
+namespace wren::frontend {
+
+std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image) {
+  const ir::Tensor& in = graph.tensor(graph.input);
+  if (in.dtype != kernels::DType::u8 || image.width != in.shape.w || image.height != in.shape.h || in.shape.c != 1) {
+    fail(ErrorCode::invalid_data, "graph '{}': image is {}x{}, the input is {}x{}x{} {}", graph.name, image.width,
+         image.height, in.shape.h, in.shape.w, in.shape.c, kernels::dtype_name(in.dtype));
+  }
+  ir::TensorData x = ir::TensorData::zeros(in.shape, in.dtype);
+  std::transform(image.pixels.begin(), image.pixels.end(), x.bytes.begin(),
+                 [](uint8_t p) { return static_cast<std::byte>(p); });
+  return ir::run_reference(graph, x);
+}
+
+HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs) {
+  WREN_ASSERT(graph.outputs.size() == 1 && outputs.size() == graph.ops.size());
+  const int out_id = graph.outputs[0];
+  const ir::Tensor& t = graph.tensor(out_id);
+  if (t.scale <= 0.0) fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale", graph.name, t.name);
+  for (std::size_t i = 0; i < graph.ops.size(); ++i) {
+    if (graph.ops[i].output != out_id) continue;
+    const ir::TensorData& raw = outputs[i];
+    HeadValues h;
+    h.steering = raw.at(static_cast<std::size_t>(graph.heads.steering_index)) * t.scale;
+    const double c = raw.at(static_cast<std::size_t>(graph.heads.collision_index)) * t.scale;
+    h.collision = graph.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
+    return h;
+  }
+  fail(ErrorCode::internal, "graph '{}': no op computes the output", graph.name);
+}
+
+void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& quantized) {
+  ++images_;
+  const double ds = std::fabs(quantized.steering - reference.steering);
+  const double dc = std::fabs(quantized.collision - reference.collision);
+  steer_abs_ += ds;
+  steer_sq_ += ds * ds;
+  col_abs_ += dc;
+  steer_max_ = std::max(steer_max_, ds);
+  col_max_ = std::max(col_max_, dc);
+  const auto a = perception::classify_steering(static_cast<float>(reference.steering), eta_);
+  const auto b = perception::classify_steering(static_cast<float>(quantized.steering), eta_);
+  if (a != b) ++differ_;
+}
+
+void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
+                              const ir::TensorData& quantized, double scale) {
+  if (static_cast<long long>(reference.size()) != quantized.elements()) {
+    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {}", name, reference.size(),
+         quantized.elements());
+  }
+  auto it = std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
+  if (it == layers_.end()) it = layers_.insert(layers_.end(), Layer{name, 0.0, 0.0});
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    const double r = reference[i];
+    const double e = r - quantized.at(i) * scale;
+    it->signal += r * r;
+    it->noise += e * e;
+  }
+}
+
+AccuracyReport AccuracyMeter::report() const {
+  AccuracyReport r;
+  r.images = images_;
+  r.eta = eta_;
+  if (images_ > 0) {
+    const double n = images_;
+    r.steering_mae = steer_abs_ / n;
+    r.steering_rmse = std::sqrt(steer_sq_ / n);
+    r.collision_mae = col_abs_ / n;
+    r.max_steering_error = steer_max_;
+    r.max_collision_error = col_max_;
+    r.decisions_differ = differ_;
+    r.decision_agreement = 1.0 - differ_ / n;
+  }
+  for (const Layer& l : layers_) {
+    const double db = l.noise > 0.0 ? 10.0 * std::log10(l.signal / l.noise) : INFINITY;
+    r.layers.push_back(LayerSqnr{l.name, db});
+  }
+  return r;
+}
+
+AccuracyReport measure_accuracy(const ir::Graph& quantized, const std::filesystem::path& float_model,
+                                const std::vector<std::filesystem::path>& images, const AccuracyOptions& options) {
+  if (images.empty()) fail(ErrorCode::usage, "no images to measure the accuracy on");
+  OpenCvReference reference(float_model);
+  std::optional<FloatModel> layers_model;
+  std::map<std::string, std::size_t> float_index;
+  if (options.per_layer) {
+    layers_model.emplace(float_model);
+    const auto names = layers_model->layer_names();
+    for (std::size_t i = 0; i < names.size(); ++i) float_index[names[i]] = i;
+  }
+  AccuracyMeter meter(options.eta);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const formats::GrayImage img = formats::load_network_input(images[i], options.crop);
+    const auto q = run_quantized(quantized, img);
+    meter.add_heads(reference.run(img, options.input_scale), quantized_heads(quantized, q));
+    if (layers_model) {
+      const auto f = layers_model->run(img, options.input_scale);
+      for (std::size_t k = 0; k < quantized.ops.size(); ++k) {
+        const ir::Op& op = quantized.ops[k];
+        auto it = float_index.find(op.name);
+        if (it == float_index.end()) {
+          fail(ErrorCode::invalid_model, "layer '{}' of the quantized graph has no float counterpart in {}", op.name,
+               float_model.string());
+        }
+        meter.add_layer(op.name, f[it->second], q[k], quantized.tensor(op.output).scale);
+      }
+    }
+    if (options.progress) options.progress("measuring", static_cast<int>(i + 1), static_cast<int>(images.size()));
+  }
+  return meter.report();
+}
+
+}  // namespace wren::frontend

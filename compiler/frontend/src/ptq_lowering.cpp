@@ -1,0 +1,250 @@
+#include "ptq_lowering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "wren/base/error.h"
+#include "wren/kernels/requant.h"
+
+namespace wren::frontend {
+
+namespace {
+
+constexpr int64_t kMulLimit = (int64_t{1} << 31) - 1;
+constexpr int64_t kAddLimit = (int64_t{1} << 61) - 1;
+
+int levels_of(kernels::DType t) { return t == kernels::DType::u8 ? 255 : 127; }
+
+int32_t clamp_bound(double real, double scale, kernels::DType t, bool low) {
+  const int32_t tmin = kernels::dtype_min(t), tmax = kernels::dtype_max(t);
+  if (std::isinf(real)) return real < 0 ? tmin : tmax;
+  // A tiny slack so that 6 / (6 / 255) still maps to 255.
+  const double q = low ? std::ceil(real / scale - 1e-9) : std::floor(real / scale + 1e-9);
+  return static_cast<int32_t>(std::clamp<double>(q, tmin, tmax));
+}
+
+class PtqLowering {
+ public:
+  PtqLowering(const FloatGraph& g, const std::vector<double>& thresholds, double input_scale)
+      : f_(g), thresholds_(thresholds), input_scale_(input_scale) {}
+
+  ir::Graph run() {
+    g_.name = f_.name;
+    g_.dialect = ir::Dialect::float_ptq;
+    g_.heads = f_.heads;
+    const FloatTensor& in = f_.tensor(f_.input);
+    if (in.shape.c != 1) {
+      fail(ErrorCode::invalid_model, "float model '{}': input has {} channels; wren quantizes grayscale (1 channel) inputs",
+           f_.name, in.shape.c);
+    }
+    g_.input = g_.add_tensor(ir::Tensor{in.name, in.shape, kernels::DType::u8, input_scale_});
+    ids_[f_.input] = g_.input;
+    for (const FloatOp& op : f_.ops) {
+      switch (op.type) {
+        case FloatOpType::conv: lower_conv(op); break;
+        case FloatOpType::maxpool: lower_maxpool(op); break;
+        case FloatOpType::add: lower_add(op); break;
+        case FloatOpType::linear: lower_linear(op); break;
+        case FloatOpType::batchnorm:
+          fail(ErrorCode::internal, "op '{}': BatchNormalization must be folded before quantization", op.name);
+      }
+    }
+    g_.outputs = {ids_.at(f_.output)};
+    return std::move(g_);
+  }
+
+ private:
+  const ir::Tensor& in_tensor(const FloatOp& op, std::size_t k) const {
+    return g_.tensor(ids_.at(op.inputs.at(k)));
+  }
+
+  // New integer tensor for `op`'s output, scaled from its threshold.
+  int activation_out(const FloatOp& op) {
+    const FloatTensor& t = f_.tensor(op.output);
+    const kernels::DType dt = t.non_negative ? kernels::DType::u8 : kernels::DType::i8;
+    double threshold = thresholds_.at(static_cast<std::size_t>(op.output));
+    if (!(threshold > 0.0)) threshold = 1.0;  // a tensor that is always zero: any scale
+    const int id = g_.add_tensor(ir::Tensor{t.name, t.shape, dt, threshold / levels_of(dt)});
+    ids_[op.output] = id;
+    return id;
+  }
+
+  ir::Op base_op(const FloatOp& op, ir::OpType type) const {
+    ir::Op o;
+    o.name = op.name;
+    o.type = type;
+    for (int in : op.inputs) o.inputs.push_back(ids_.at(in));
+    o.source_nodes = op.source_nodes;
+    return o;
+  }
+
+  void check_requant(const ir::Op& o, const kernels::Requant& rq, int channels) const {
+    const std::string problem = kernels::validate_requant(rq, channels);
+    if (!problem.empty()) fail(ErrorCode::invalid_model, "op '{}': quantization gave an invalid requant: {}", o.name, problem);
+  }
+
+  void lower_conv(const FloatOp& op) {
+    ir::Op o = base_op(op, ir::OpType::conv2d);
+    const ir::Tensor in = in_tensor(op, 0);  // a copy: activation_out() grows the tensor list
+    const double s_in = in.scale;
+    const int out_id = activation_out(op);
+    const ir::Tensor& out = g_.tensor(out_id);
+    auto p = op.conv;
+    p.in_type = in.dtype;
+    p.out_type = out.dtype;
+    const int oc = p.out_c;
+    const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(oc);
+    o.weights.resize(op.weights.size());
+    std::vector<double> ratio(static_cast<std::size_t>(oc));
+    std::vector<int32_t> bias(static_cast<std::size_t>(oc));
+    double layer_max = 0.0;
+    for (double w : op.weights) layer_max = std::max(layer_max, std::fabs(w));
+    for (int c = 0; c < oc; ++c) {
+      const auto first = op.weights.begin() + static_cast<std::ptrdiff_t>(c * per_oc);
+      double m = 0.0;
+      for (auto it = first; it != first + static_cast<std::ptrdiff_t>(per_oc); ++it) m = std::max(m, std::fabs(*it));
+      // Channels that BatchNormalization all but switched off (gamma ~ 0)
+      // would get a vanishing scale and an unrepresentable bias: their scale
+      // is floored at 2^-24 of the layer's (their weights become 0), and raised
+      // until the bias fits int32.
+      double s_w = std::max(m, std::ldexp(layer_max, -24)) / 127.0;
+      s_w = std::max(s_w, std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_in * 2147483647.0));
+      if (!(s_w > 0.0)) s_w = 1.0;
+      const bool switched_off = m < std::ldexp(layer_max, -24);
+      for (std::size_t k = 0; k < per_oc; ++k) {
+        o.weights[c * per_oc + k] = switched_off ? int8_t{0}
+            : static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[c * per_oc + k] / s_w), -127.0, 127.0));
+      }
+      const double b = std::nearbyint(op.bias[static_cast<std::size_t>(c)] / (s_in * s_w));
+      if (std::fabs(b) > 2147483647.0) {
+        fail(ErrorCode::invalid_model, "op '{}': channel {}'s bias {} does not fit int32 at scale {}", op.name, c,
+             op.bias[static_cast<std::size_t>(c)], s_in * s_w);
+      }
+      bias[static_cast<std::size_t>(c)] = static_cast<int32_t>(b);
+      ratio[static_cast<std::size_t>(c)] = s_in * s_w / out.scale;
+    }
+    const int32_t lo = clamp_bound(op.lo, out.scale, out.dtype, true);
+    const int32_t hi = clamp_bound(op.hi, out.scale, out.dtype, false);
+    o.rq = multiplier_requant(o, bias, ratio, lo, hi);
+    o.params = p;
+    o.output = out_id;
+    g_.ops.push_back(std::move(o));
+  }
+
+  // The largest common shift whose multipliers and offsets stay in the
+  // requant contract.
+  kernels::Requant multiplier_requant(const ir::Op& o, const std::vector<int32_t>& bias,
+                                      const std::vector<double>& ratio, int32_t lo, int32_t hi) const {
+    const double r_max = *std::max_element(ratio.begin(), ratio.end());
+    int s = std::min(62, static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / r_max))));
+    for (; s >= 0; --s) {
+      bool fits = true;
+      std::vector<int64_t> mul(ratio.size());
+      for (std::size_t c = 0; c < ratio.size() && fits; ++c) {
+        mul[c] = static_cast<int64_t>(std::nearbyint(std::ldexp(ratio[c], s)));
+        const double add = static_cast<double>(bias[c]) * static_cast<double>(mul[c]) + std::ldexp(1.0, s);
+        fits = mul[c] <= kMulLimit && std::fabs(add) < static_cast<double>(kAddLimit);
+      }
+      if (!fits) continue;
+      kernels::Requant rq = kernels::Requant::from_multiplier_shift(bias, mul, s, lo, hi);
+      check_requant(o, rq, static_cast<int>(ratio.size()));
+      return rq;
+    }
+    fail(ErrorCode::invalid_model, "op '{}': no requantization shift keeps the multiplier {} below 2^31", o.name, r_max);
+  }
+
+  void lower_maxpool(const FloatOp& op) {
+    ir::Op o = base_op(op, ir::OpType::maxpool);
+    const ir::Tensor in = in_tensor(op, 0);
+    auto p = op.pool;
+    p.in_type = p.out_type = in.dtype;
+    o.params = p;
+    const FloatTensor& t = f_.tensor(op.output);
+    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, in.dtype, in.scale});
+    ids_[op.output] = o.output;
+    g_.ops.push_back(std::move(o));
+  }
+
+  void lower_add(const FloatOp& op) {
+    ir::Op o = base_op(op, ir::OpType::add);
+    const ir::Tensor a = in_tensor(op, 0), b = in_tensor(op, 1);
+    const int out_id = activation_out(op);
+    const ir::Tensor& out = g_.tensor(out_id);
+    kernels::AddParams p;
+    p.pixels = out.shape.h * out.shape.w;
+    p.c = out.shape.c;
+    p.in1_type = a.dtype, p.in2_type = b.dtype, p.out_type = out.dtype;
+    const double r1 = a.scale / out.scale, r2 = b.scale / out.scale;
+    const int k = std::clamp(static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / std::max(r1, r2)))), 1, 40);
+    p.in1 = kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r1, k))), 0, 0};
+    p.in2 = kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r2, k))), 0, 0};
+    p.out = kernels::AddRequant{true, 1, int64_t{1} << (k - 1), k};
+    p.lo = clamp_bound(std::max(op.lo, out.dtype == kernels::DType::u8 ? 0.0 : -INFINITY), out.scale, out.dtype, true);
+    p.hi = clamp_bound(op.hi, out.scale, out.dtype, false);
+    if (p.in1.mul > kMulLimit || p.in2.mul > kMulLimit) {
+      fail(ErrorCode::invalid_model, "op '{}': branch scale ratios {} / {} need a multiplier above 2^31", op.name, r1, r2);
+    }
+    if (const std::string problem = kernels::validate_add(p); !problem.empty()) {
+      fail(ErrorCode::invalid_model, "op '{}': quantization gave invalid add parameters: {}", op.name, problem);
+    }
+    o.params = p;
+    o.output = out_id;
+    g_.ops.push_back(std::move(o));
+  }
+
+  void lower_linear(const FloatOp& op) {
+    ir::Op o = base_op(op, ir::OpType::linear);
+    const ir::Tensor in = in_tensor(op, 0);
+    if (!std::isinf(op.lo) || !std::isinf(op.hi)) {
+      fail(ErrorCode::invalid_model, "op '{}': a clamp after the output layer is not supported", op.name);
+    }
+    double m = 0.0;
+    for (double w : op.weights) m = std::max(m, std::fabs(w));
+    const double s_w = m > 0.0 ? m / 127.0 : 1.0;
+    o.weights.resize(op.weights.size());
+    for (std::size_t k = 0; k < op.weights.size(); ++k) {
+      o.weights[k] = static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[k] / s_w), -127.0, 127.0));
+    }
+    const double s_acc = in.scale * s_w;
+    for (double b : op.bias) {
+      const double q = std::nearbyint(b / s_acc);
+      if (std::fabs(q) > 2147483647.0) fail(ErrorCode::invalid_model, "op '{}': bias {} does not fit int32", op.name, b);
+      o.bias.push_back(static_cast<int32_t>(q));
+    }
+    kernels::LinearParams p;
+    p.in_features = op.in_features;
+    p.out_features = op.out_features;
+    p.in_type = in.dtype;
+    p.out_type = kernels::DType::i32;
+    if (const std::string problem = kernels::validate_linear(p); !problem.empty()) {
+      fail(ErrorCode::invalid_model, "op '{}': {}", op.name, problem);
+    }
+    o.params = p;
+    const FloatTensor& t = f_.tensor(op.output);
+    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, kernels::DType::i32, s_acc});
+    ids_[op.output] = o.output;
+    g_.ops.push_back(std::move(o));
+  }
+
+  const FloatGraph& f_;
+  const std::vector<double>& thresholds_;
+  double input_scale_;
+  ir::Graph g_;
+  std::map<int, int> ids_;  // float tensor id -> integer tensor id
+};
+
+}  // namespace
+
+ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds, double input_scale) {
+  if (thresholds.size() != graph.tensors.size()) {
+    fail(ErrorCode::internal, "float model '{}': {} thresholds for {} tensors", graph.name, thresholds.size(),
+         graph.tensors.size());
+  }
+  return PtqLowering(graph, thresholds, input_scale).run();
+}
+
+}  // namespace wren::frontend

@@ -1,0 +1,37 @@
+// Lowering of a float graph to wren's integer IR once every activation's
+// scale is known (post-training quantization, dialect float_ptq).
+//
+// Numbers (real value = integer * scale, zero point 0 everywhere):
+//  - input: the pixel itself, scale = input_scale (1/255 for pixel/255), uint8;
+//  - activations: scale = threshold / levels; uint8 (levels 255) when the
+//    tensor is non-negative by construction (Clip / Relu, max or sum of such),
+//    int8 (levels 127) otherwise (the first conv, which has no ReLU, and its
+//    max pool, which keeps its input's scale);
+//  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127;
+//    bias b_q = round(b / (s_in s_w[o])) in the requant offset; the requant
+//    y = clamp(((acc + b_q) * M[o] + 2^(s-1)) >> s, lo, hi) with
+//    M[o] = round(s_in s_w[o] / s_out * 2^s) < 2^31 and one shift s for the
+//    layer (kernels::Requant::from_multiplier_shift, round half up); Clip(a, b)
+//    becomes lo = ceil(a / s_out), hi = floor(b / s_out) within the type;
+//  - residual add: r_i = x_i * M_i with M_i = round(s_i / s_out * 2^k), then
+//    y = clamp((r_1 + r_2 + 2^(k-1)) >> k): both branches aligned to a common
+//    scale s_out / 2^k and rounded once;
+//  - linear: int8 weights with ONE scale for all outputs (the int32 outputs
+//    share the output tensor's `scale` = s_in * s_w, so head = raw * scale),
+//    bias b_q = round(b / (s_in s_w)) as int32.
+// Every Requant and AddParams is validated; Error(invalid_model) names the op.
+#pragma once
+
+#include <vector>
+
+#include "float_graph.h"
+#include "wren/ir/ir.h"
+
+namespace wren::frontend {
+
+// `thresholds[t]` is the clipping threshold of float tensor t (ignored for
+// the input and for max pool outputs, which take their input's scale).
+ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds,
+                          double input_scale);
+
+}  // namespace wren::frontend

@@ -1,0 +1,146 @@
+#include "wren/frontend/quantize.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "float_executor.h"
+#include "float_graph.h"
+#include "onnx_model.h"
+#include "ptq_lowering.h"
+#include "ptq_ranges.h"
+#include "wren/base/error.h"
+#include "wren/formats/image.h"
+#include "wren/frontend/ptq_accuracy.h"
+
+namespace wren::frontend {
+
+const char* estimator_name(RangeEstimator e) {
+  switch (e) {
+    case RangeEstimator::minmax: return "minmax";
+    case RangeEstimator::percentile: return "percentile";
+    case RangeEstimator::mse: return "mse";
+    case RangeEstimator::best: return "best";
+  }
+  return "?";
+}
+
+std::optional<RangeEstimator> estimator_from_name(std::string_view name) {
+  for (RangeEstimator e : {RangeEstimator::minmax, RangeEstimator::percentile, RangeEstimator::mse,
+                           RangeEstimator::best}) {
+    if (name == estimator_name(e)) return e;
+  }
+  return std::nullopt;
+}
+
+ProgressFn stderr_progress() {
+  return [](std::string_view stage, int done, int total) {
+    fmt::print(stderr, "\r{} {}/{}", stage, done, total);
+    if (done >= total) fmt::print(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
+bool is_float_onnx(const std::filesystem::path& model) { return is_float_model(OnnxModel(model)); }
+
+namespace {
+
+std::vector<formats::GrayImage> load_calibration(const QuantizeOptions& options) {
+  std::vector<formats::GrayImage> images;
+  for (const auto& f : formats::expand_image_paths(options.calibration)) {
+    images.push_back(formats::load_network_input(f, options.crop));
+  }
+  return images;
+}
+
+EstimatorScore score(const ir::Graph& g, RangeEstimator e, const std::vector<formats::GrayImage>& images,
+                     const std::vector<HeadValues>& reference, const ProgressFn& progress) {
+  EstimatorScore s;
+  s.estimator = e;
+  const std::string stage = fmt::format("scoring {}", estimator_name(e));
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const HeadValues q = quantized_heads(g, run_quantized(g, images[i]));
+    const double ds = q.steering - reference[i].steering;
+    s.steering_rmse += ds * ds;
+    s.collision_mae += std::fabs(q.collision - reference[i].collision);
+    if (progress) progress(stage, static_cast<int>(i + 1), static_cast<int>(images.size()));
+  }
+  const double n = static_cast<double>(images.size());
+  s.steering_rmse = std::sqrt(s.steering_rmse / n);
+  s.collision_mae /= n;
+  return s;
+}
+
+}  // namespace
+
+QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const QuantizeOptions& options,
+                                      const ir::PassHooks& hooks) {
+  if (options.calibration.empty()) {
+    fail(ErrorCode::usage, "{}: a float model needs calibration images to be quantized (--calib DIR)",
+         model.string());
+  }
+  if (!(options.input_scale > 0.0)) fail(ErrorCode::usage, "input scale must be positive");
+  if (!(options.percentile > 0.0 && options.percentile <= 100.0)) {
+    fail(ErrorCode::usage, "percentile {} outside (0, 100]", options.percentile);
+  }
+  const OnnxModel m(model);
+  if (!is_float_model(m)) {
+    fail(ErrorCode::invalid_model, "{}: not a float model (no BatchNormalization or float weights, or integer "
+         "dialect nodes): it needs no calibration", model.string());
+  }
+  const FloatGraph fg = read_float_model(m);
+  const FloatExecutor exec(fg);
+  const std::vector<formats::GrayImage> images = load_calibration(options);
+  const FloatTensor& in = fg.tensor(fg.input);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    if (images[i].width != in.shape.w || images[i].height != in.shape.h) {
+      fail(ErrorCode::invalid_data, "calibration image {} is {}x{}, the model takes {}x{}", i, images[i].width,
+           images[i].height, in.shape.w, in.shape.h);
+    }
+  }
+
+  // One pass: every activation's magnitude histogram, and the float heads.
+  std::vector<MagnitudeHistogram> hist(fg.tensors.size());
+  std::vector<HeadValues> reference;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto layers = exec.run(normalised_input(images[i], options.input_scale));
+    for (std::size_t k = 0; k < fg.ops.size(); ++k) hist[static_cast<std::size_t>(fg.ops[k].output)].add(layers[k]);
+    reference.push_back(float_heads(fg, layers));
+    if (options.progress) options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
+  }
+
+  std::vector<RangeEstimator> tried;
+  if (options.estimator == RangeEstimator::best) {
+    tried = {RangeEstimator::minmax, RangeEstimator::percentile, RangeEstimator::mse};
+  } else {
+    tried = {options.estimator};
+  }
+  QuantizeResult result;
+  result.calibration_images = static_cast<int>(images.size());
+  double best_objective = 0.0;
+  for (RangeEstimator e : tried) {
+    std::vector<double> thresholds(fg.tensors.size(), 0.0);
+    for (std::size_t t = 0; t < fg.tensors.size(); ++t) {
+      const int levels = fg.tensors[t].non_negative ? 255 : 127;
+      thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
+    }
+    ir::Graph g = lower_quantized(fg, thresholds, options.input_scale);
+    const EstimatorScore s = score(g, e, images, reference, options.progress);
+    result.scores.push_back(s);
+    if (result.scores.size() == 1 || s.objective() < best_objective) {
+      best_objective = s.objective();
+      result.graph = std::move(g);
+      result.estimator = e;
+    }
+  }
+  if (hooks.after_pass) hooks.after_pass("import", result.graph);
+  ir::run_passes(result.graph, ir::standard_passes(), hooks);
+  return result;
+}
+
+ir::Graph quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options) {
+  return quantize_onnx_detailed(model, options).graph;
+}
+
+}  // namespace wren::frontend

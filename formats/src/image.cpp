@@ -1,0 +1,101 @@
+#include "wren/formats/image.h"
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "wren/base/error.h"
+
+namespace wren::formats {
+
+namespace {
+
+bool has_image_extension(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return ext == ".pgm" || ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
+
+}  // namespace
+
+GrayImage load_gray_image(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    fail(ErrorCode::io, "{}: cannot read image: no such file", path.string());
+  }
+  cv::Mat m;
+  try {
+    m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    fail(ErrorCode::invalid_data, "{}: cannot decode image: {}", path.string(), e.what());
+  }
+  if (m.empty()) {
+    fail(ErrorCode::invalid_data, "{}: not a PGM, PNG or JPEG image OpenCV can decode", path.string());
+  }
+  if (m.depth() != CV_8U || m.channels() != 1) {
+    fail(ErrorCode::invalid_data, "{}: expected an 8-bit grayscale image, got {} channel(s) of {} bits",
+         path.string(), m.channels(), 8 * static_cast<int>(m.elemSize1()));
+  }
+  GrayImage img;
+  img.width = m.cols;
+  img.height = m.rows;
+  img.pixels.resize(static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(m.rows));
+  for (int r = 0; r < m.rows; ++r) {
+    const uint8_t* row = m.ptr<uint8_t>(r);
+    std::copy(row, row + m.cols, img.pixels.begin() + static_cast<std::ptrdiff_t>(r) * m.cols);
+  }
+  return img;
+}
+
+GrayImage load_network_input(const std::filesystem::path& path, const perception::CropParams& params) {
+  const GrayImage frame = load_gray_image(path);
+  const bool camera = frame.width == params.camera_width && frame.height == params.camera_height;
+  const bool cropped = frame.width == params.width && frame.height == params.height;
+  if (!camera && !cropped) {
+    fail(ErrorCode::invalid_data, "{}: image is {}x{}, expected the camera frame {}x{} or the network input {}x{}",
+         path.string(), frame.width, frame.height, params.camera_width, params.camera_height,
+         params.width, params.height);
+  }
+  GrayImage out;
+  out.width = params.width;
+  out.height = params.height;
+  out.pixels.resize(static_cast<std::size_t>(params.width) * static_cast<std::size_t>(params.height));
+  perception::crop_camera_frame(frame.pixels, frame.width, frame.height, params, out.pixels);
+  return out;
+}
+
+std::vector<std::filesystem::path> list_image_files(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    fail(ErrorCode::io, "{}: cannot list images: not a folder", dir.string());
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && has_image_extension(entry.path())) files.push_back(entry.path());
+  }
+  if (ec) fail(ErrorCode::io, "{}: cannot list images: {}", dir.string(), ec.message());
+  if (files.empty()) {
+    fail(ErrorCode::invalid_data, "{}: no .pgm, .png, .jpg or .jpeg image in this folder", dir.string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::vector<std::filesystem::path> expand_image_paths(const std::vector<std::filesystem::path>& entries) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : entries) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(e, ec)) {
+      const auto listed = list_image_files(e);
+      files.insert(files.end(), listed.begin(), listed.end());
+    } else {
+      files.push_back(e);
+    }
+  }
+  return files;
+}
+
+}  // namespace wren::formats
