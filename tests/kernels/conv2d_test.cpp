@@ -376,8 +376,10 @@ struct Coverage {
                                                  {"shift 0", shift0},
                                                  {"shift >= 40", shift_large},
                                                  {"negative multiplier", negative_mul}};
-    for (const auto& [name, count] : items)
+    for (const auto& [name, count] : items) {
       EXPECT_GE(count, n) << "too few random cases with " << name;
+      ::testing::Test::RecordProperty(name, count);  // visible with --gtest_output=xml
+    }
   }
 };
 

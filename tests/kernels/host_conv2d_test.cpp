@@ -1,0 +1,120 @@
+// The host convolution (fast mode) against conv2d_ref on random shapes, for
+// every ISA this CPU has, u8 and i8 inputs, 8-bit and int32 outputs, with
+// and without partial sums, for several core splits.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "random_requant.h"
+#include "wren/kernels/conv2d.h"
+#include "wren/kernels/host/conv2d_host.h"
+
+namespace wren::kernels {
+namespace {
+
+using host::Isa;
+
+struct Case {
+  Conv2dParams p;
+  std::vector<uint8_t> in;
+  std::vector<int8_t> w;
+  std::vector<int32_t> acc_in;
+  Requant rq;
+};
+
+Case random_case(std::mt19937& rng) {
+  const auto u = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  Case c;
+  Conv2dParams& p = c.p;
+  p.in_h = u(1, 14), p.in_w = u(1, 14), p.in_c = u(1, 40);
+  p.k_h = u(1, std::min(5, p.in_h + 2)), p.k_w = u(1, std::min(5, p.in_w + 2));
+  p.stride_h = u(1, 3), p.stride_w = u(1, 3);
+  p.pad_top = u(0, p.k_h - 1), p.pad_bottom = u(0, p.k_h - 1);
+  p.pad_left = u(0, p.k_w - 1), p.pad_right = u(0, p.k_w - 1);
+  if (p.in_h + p.pad_top + p.pad_bottom < p.k_h) p.pad_bottom = p.k_h - p.in_h - p.pad_top;
+  if (p.in_w + p.pad_left + p.pad_right < p.k_w) p.pad_right = p.k_w - p.in_w - p.pad_left;
+  p.out_h = (p.in_h + p.pad_top + p.pad_bottom - p.k_h) / p.stride_h + 1;
+  p.out_w = (p.in_w + p.pad_left + p.pad_right - p.k_w) / p.stride_w + 1;
+  p.out_c = u(1, 70);
+  p.in_type = u(0, 1) ? DType::u8 : DType::i8;
+  const int out = u(0, 2);
+  p.out_type = out == 0 ? DType::u8 : out == 1 ? DType::i8 : DType::i32;
+  c.in.resize(static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
+  for (auto& v : c.in) v = static_cast<uint8_t>(rng());
+  c.w.resize(static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c);
+  for (auto& v : c.w) v = static_cast<int8_t>(rng());
+  if (u(0, 1)) {
+    c.acc_in.resize(static_cast<std::size_t>(p.out_h) * p.out_w * p.out_c);
+    for (auto& v : c.acc_in) v = static_cast<int32_t>(rng());
+  }
+  c.rq = testing::random_requant(rng, p.out_c, p.k_h * p.k_w * p.in_c, p.out_type == DType::i32 ? DType::u8 : p.out_type);
+  return c;
+}
+
+std::vector<uint8_t> run_ref(const Case& c) {
+  std::vector<uint8_t> out(static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c * dtype_bytes(c.p.out_type));
+  conv2d_ref(c.p, Conv2dData{c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(), c.rq.view(), out.data()});
+  return out;
+}
+
+std::vector<uint8_t> run_host(const Case& c, Isa isa, int cores) {
+  const host::PackedConv2d packed = host::pack_conv2d(c.p, c.w.data(), isa);
+  std::vector<uint8_t> out(static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c * dtype_bytes(c.p.out_type), 0xCD);
+  const std::size_t per_core = host::host_conv2d_scratch_bytes(packed);
+  std::vector<std::byte> scratch(per_core * static_cast<std::size_t>(cores));
+  const Conv2dData d{c.in.data(), nullptr, c.acc_in.empty() ? nullptr : c.acc_in.data(), c.rq.view(), out.data()};
+  for (int core = 0; core < cores; ++core) {
+    host::host_conv2d(KernelCtx{core, cores, std::span(scratch.data() + core * per_core, per_core)}, packed, d);
+  }
+  return out;
+}
+
+TEST(HostConv2d, EveryIsaMatchesTheReferenceOnRandomShapes) {
+  std::mt19937 rng(424242);
+  int isas = 0;
+  for (Isa isa : {Isa::portable, Isa::avx2, Isa::avx512_vnni}) {
+    if (!host::isa_supported(isa)) continue;
+    ++isas;
+    for (int n = 0; n < 150; ++n) {
+      const Case c = random_case(rng);
+      ASSERT_EQ(validate_conv2d(c.p), "");
+      const std::vector<uint8_t> expected = run_ref(c);
+      const int cores = 1 + n % 4;
+      EXPECT_EQ(run_host(c, isa, cores), expected)
+          << host::isa_name(isa) << " case " << n << " " << c.p.in_h << "x" << c.p.in_w << "x" << c.p.in_c << " k "
+          << c.p.k_h << "x" << c.p.k_w << " s " << c.p.stride_h << "," << c.p.stride_w << " out_c " << c.p.out_c
+          << " in " << dtype_name(c.p.in_type) << " out " << dtype_name(c.p.out_type) << " cores " << cores;
+    }
+  }
+  EXPECT_GE(isas, 1);
+}
+
+TEST(HostConv2d, ExtremeInputsAreExact) {
+  // All-max magnitudes: i8 inputs of -128 with weights of -128 stress the +128 offset.
+  for (DType in_type : {DType::u8, DType::i8}) {
+    Case c;
+    c.p.in_h = c.p.in_w = 6, c.p.in_c = 37, c.p.out_h = c.p.out_w = 6, c.p.out_c = 33;
+    c.p.k_h = c.p.k_w = 3, c.p.pad_top = c.p.pad_left = c.p.pad_bottom = c.p.pad_right = 1;
+    c.p.in_type = in_type, c.p.out_type = DType::i32;
+    c.in.assign(6 * 6 * 37, in_type == DType::u8 ? 255 : 0x80);
+    c.w.assign(33 * 9 * 37, -128);
+    const std::vector<uint8_t> expected = run_ref(c);
+    for (Isa isa : {Isa::portable, Isa::avx2, Isa::avx512_vnni}) {
+      if (host::isa_supported(isa)) EXPECT_EQ(run_host(c, isa, 3), expected) << host::isa_name(isa);
+    }
+  }
+}
+
+TEST(HostConv2d, OnlyDenseConvolutionsAreSupported) {
+  Conv2dParams p;
+  p.in_h = p.in_w = p.out_h = p.out_w = 4, p.in_c = p.out_c = 8, p.groups = 8;
+  EXPECT_FALSE(host::host_conv2d_supports(p));
+  p.groups = 1;
+  EXPECT_TRUE(host::host_conv2d_supports(p));
+  EXPECT_TRUE(host::isa_supported(Isa::portable));
+  EXPECT_TRUE(host::isa_supported(host::best_isa()));
+}
+
+}  // namespace
+}  // namespace wren::kernels
