@@ -19,19 +19,16 @@ bool lifetimes_overlap(const PlannedBuffer& a, const PlannedBuffer& b) {
   return a.first_use <= b.last_use && b.first_use <= a.last_use;
 }
 
-std::vector<PlannedBuffer> MemoryPlanner::plan() const {
-  std::vector<PlannedBuffer> out = buffers_;
-  std::vector<std::size_t> order(out.size());
-  std::iota(order.begin(), order.end(), 0);
-  // Largest first; ties by earlier start, then insertion order (deterministic).
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    if (out[a].bytes != out[b].bytes) return out[a].bytes > out[b].bytes;
-    return out[a].first_use < out[b].first_use;
-  });
+namespace {
+
+// Places buffers in `order`, each at the lowest-waste gap (best fit) among
+// the buffers already placed that are alive at the same time.
+void place_in_order(std::vector<PlannedBuffer>& out, const std::vector<std::size_t>& order,
+                    uint64_t alignment) {
   std::vector<std::size_t> placed;
+  std::vector<std::pair<uint64_t, uint64_t>> busy;  // [begin, end)
   for (std::size_t i : order) {
-    // Gaps between the already placed buffers that live at the same time.
-    std::vector<std::pair<uint64_t, uint64_t>> busy;  // [begin, end)
+    busy.clear();
     for (std::size_t j : placed) {
       if (lifetimes_overlap(out[i], out[j])) busy.emplace_back(out[j].offset, out[j].offset + out[j].bytes);
     }
@@ -41,7 +38,7 @@ std::vector<PlannedBuffer> MemoryPlanner::plan() const {
     uint64_t cursor = 0;
     bool found = false;
     for (const auto& [begin, end] : busy) {
-      const uint64_t start = (cursor + alignment_ - 1) / alignment_ * alignment_;
+      const uint64_t start = (cursor + alignment - 1) / alignment * alignment;
       if (begin >= start && begin - start >= out[i].bytes && begin - start < best_gap) {
         best_gap = begin - start;
         best_offset = start;
@@ -49,11 +46,38 @@ std::vector<PlannedBuffer> MemoryPlanner::plan() const {
       }
       cursor = std::max(cursor, end);
     }
-    if (!found) best_offset = (cursor + alignment_ - 1) / alignment_ * alignment_;
+    if (!found) best_offset = (cursor + alignment - 1) / alignment * alignment;
     out[i].offset = best_offset;
     placed.push_back(i);
   }
-  return out;
+}
+
+}  // namespace
+
+std::vector<PlannedBuffer> MemoryPlanner::plan() const {
+  // Greedy best fit under three orders (largest first, longest-lived first,
+  // earliest first); the smallest peak wins, ties to the earlier order.
+  const auto by = [&](auto key) {
+    std::vector<std::size_t> order(buffers_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return key(buffers_[a]) > key(buffers_[b]); });
+    return order;
+  };
+  const std::vector<std::vector<std::size_t>> orders{
+      by([](const PlannedBuffer& b) { return static_cast<double>(b.bytes); }),
+      by([](const PlannedBuffer& b) {
+        return static_cast<double>(b.last_use - b.first_use) * 1e12 + static_cast<double>(b.bytes);
+      }),
+      by([](const PlannedBuffer& b) { return -static_cast<double>(b.first_use) * 1e12 + static_cast<double>(b.bytes); }),
+  };
+  std::vector<PlannedBuffer> best;
+  for (const auto& order : orders) {
+    std::vector<PlannedBuffer> candidate = buffers_;
+    place_in_order(candidate, order, alignment_);
+    if (best.empty() || peak_bytes(candidate) < peak_bytes(best)) best = std::move(candidate);
+  }
+  return best.empty() ? buffers_ : best;
 }
 
 uint64_t peak_bytes(const std::vector<PlannedBuffer>& buffers) {

@@ -1,7 +1,8 @@
 // L2/L3 memory planning from lifetimes (as TFLM's GreedyMemoryPlanner):
 // buffers are added with a size and the first and last node index that use
 // them; plan() assigns offsets so that buffers alive at the same time never
-// overlap, trying to keep the peak small (largest-first best-fit). The check
+// overlap, trying to keep the peak small (best fit under several greedy
+// orders, the smallest peak kept). The check
 // and the text print are independent of the planner so that tests and the
 // runtime can verify any plan, including one computed elsewhere.
 //
