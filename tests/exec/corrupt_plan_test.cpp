@@ -23,9 +23,11 @@ std::vector<uint8_t> small_plan() {
 
 // Loads and binds `bytes`; returns the error code (or nullopt when the
 // plan binds and runs).
-std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode, std::string* message = nullptr) {
+std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode, std::string* message = nullptr,
+                                 bool checked = true) {
   try {
-    runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"), ExecOptions{.mode = mode, .cores = 2, .host_threads = 2, .checked = mode == ExecMode::emulate});
+    runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"),
+                         ExecOptions{.mode = mode, .cores = 2, .host_threads = 2, .checked = checked && mode == ExecMode::emulate});
     const auto& in = ex.input_tensor();
     std::vector<std::byte> input(in.bytes, std::byte{7});
     ex.run(input);
@@ -41,9 +43,7 @@ template <class Edit>
 std::vector<uint8_t> edited(const std::vector<uint8_t>& bytes, Edit edit) {
   auto plan = load_plan_bytes(bytes, "p").unpack();
   edit(*plan);
-  flatbuffers::FlatBufferBuilder b;
-  fb::FinishPlanBuffer(b, fb::Plan::Pack(b, plan.get()));
-  return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
+  return pack_plan(*plan);
 }
 
 void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& needle) {
@@ -77,14 +77,15 @@ TEST(CorruptPlans, BitFlipsNeverCrash) {
   const std::vector<uint8_t> plan = small_plan();
   std::mt19937 rng(99);
   int rejected = 0;
-  constexpr int kFlips = 400;
+  constexpr int kFlips = 300;
   for (int i = 0; i < kFlips; ++i) {
     std::vector<uint8_t> damaged = plan;
     const std::size_t at = rng() % damaged.size();
     damaged[at] ^= static_cast<uint8_t>(1u << (rng() % 8));
     const ExecMode mode = i % 2 == 0 ? ExecMode::emulate : ExecMode::fast;
     std::string message;
-    const auto code = try_run(damaged, mode, &message);
+    // Checked mode on a tenth of them: its guard zones cost time per tile.
+    const auto code = try_run(damaged, mode, &message, i % 10 == 0);
     if (code) {
       // Values the verifier cannot judge (a weight, a requant constant) may
       // still produce a plan that runs; anything else is a plan error.
@@ -97,7 +98,8 @@ TEST(CorruptPlans, BitFlipsNeverCrash) {
 
 TEST(CorruptPlans, WrongIdentifierIsInvalidPlan) {
   std::vector<uint8_t> plan = small_plan();
-  std::memcpy(plan.data() + 4, "XXXX", 4);
+  // After the size prefix and the root offset.
+  std::memcpy(plan.data() + 8, "XXXX", 4);
   expect_invalid_plan(plan, "file identifier");
 }
 

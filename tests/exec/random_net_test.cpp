@@ -16,7 +16,7 @@ using runtime::ExecOptions;
 // Compiles at a random budget; a budget too small for some layer is raised
 // until every layer fits (the tiler's does_not_fit names the minimum).
 std::vector<uint8_t> compile_somewhere(const ir::Graph& g, std::mt19937& rng, uint32_t& budget) {
-  budget = std::uniform_int_distribution<uint32_t>(1500, 40000)(rng);
+  budget = std::uniform_int_distribution<uint32_t>(600, 12000)(rng);
   for (;;) {
     try {
       return compile(g, budget);

@@ -48,7 +48,7 @@ Case random_case(std::mt19937& rng) {
     c.acc_in.resize(static_cast<std::size_t>(p.out_h) * p.out_w * p.out_c);
     for (auto& v : c.acc_in) v = static_cast<int32_t>(rng());
   }
-  c.rq = testing::random_requant(rng, p.out_c, p.k_h * p.k_w * p.in_c, p.out_type == DType::i32 ? DType::u8 : p.out_type);
+  c.rq = testing::random_requant(rng, p.out_c, p.out_type == DType::i32 ? DType::u8 : p.out_type);
   return c;
 }
 
@@ -101,7 +101,8 @@ TEST(HostConv2d, ExtremeInputsAreExact) {
     c.w.assign(33 * 9 * 37, -128);
     const std::vector<uint8_t> expected = run_ref(c);
     for (Isa isa : {Isa::portable, Isa::avx2, Isa::avx512_vnni}) {
-      if (host::isa_supported(isa)) EXPECT_EQ(run_host(c, isa, 3), expected) << host::isa_name(isa);
+      if (!host::isa_supported(isa)) continue;
+      EXPECT_EQ(run_host(c, isa, 3), expected) << host::isa_name(isa);
     }
   }
 }
