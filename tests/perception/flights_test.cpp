@@ -2,6 +2,7 @@
 // the fixed-point Gaussian against a double-precision one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -16,6 +17,7 @@ namespace {
 const char* const kFlights[] = {"O0", "O9", "A0", "R0"};
 
 struct FloatArgmax {
+  double filtered[64] = {};
   int column = 0;
   double best = 0.0;
   double runner_up_gap = 0.0;  // best minus the largest value in another column
@@ -34,7 +36,8 @@ FloatArgmax float_argmax(const std::array<int32_t, 64>& d, double sigma, double&
       total += g[dy + 2][dx + 2];
     }
   }
-  double filtered[64];
+  FloatArgmax out;
+  double* filtered = out.filtered;
   for (int r = 0; r < 8; ++r) {
     for (int c = 0; c < 8; ++c) {
       double acc = 0.0;
@@ -49,7 +52,6 @@ FloatArgmax float_argmax(const std::array<int32_t, 64>& d, double sigma, double&
       filtered[r * 8 + c] = acc;
     }
   }
-  FloatArgmax out;
   int best = 0;
   for (int i = 1; i < 64; ++i) {
     if (filtered[i] > filtered[best]) best = i;
@@ -84,6 +86,7 @@ TEST(Flights, FixedPointGaussianAgreesWithDoubleOnTheArgmaxColumn) {
   size_t frames = 0;
   size_t differ = 0;
   size_t ties = 0;
+  double max_error_mm = 0.0;
   size_t centre_differs = 0;  // frames whose class the tie-break rule decides
   LocalPerceptionParams centre_ties = params;
   centre_ties.tie_break = ArgmaxTieBreak::nearest_centre;
@@ -98,6 +101,11 @@ TEST(Flights, FixedPointGaussianAgreesWithDoubleOnTheArgmaxColumn) {
           float_argmax(fixed.distance_mm, 1.0, value_at_fixed, fixed.y_dmax * 8 + fixed.x_dmax);
       ++frames;
       ties += f.tie ? 1 : 0;
+      for (size_t z = 0; z < 64; ++z) {
+        const double error_mm = std::abs(fixed.filtered_q15[z] / 32768.0 - f.filtered[z]);
+        max_error_mm = std::max(max_error_mm, error_mm);
+        ASSERT_LE(error_mm, bound_mm / 2) << flight << " t=" << frame.timestamp_ms << " zone " << z;
+      }
       if (f.column != fixed.x_dmax) {
         ++flight_differ;
         // Only a near-tie can flip: the two maxima are within the rounding bound.
@@ -114,6 +122,8 @@ TEST(Flights, FixedPointGaussianAgreesWithDoubleOnTheArgmaxColumn) {
       "[ all ] %zu frames: %zu with another column than double precision (bound %.3f mm), "
       "%zu with exact ties in the double map\n",
       frames, differ, bound_mm, ties);
+  std::printf("[ all ] largest |Q15 filter - double filter| = %.4f mm\n", max_error_mm);
+  EXPECT_EQ(differ, 0u);  // measured: no frame of the four flights flips
   std::printf("[ all ] %zu frames change x_dmax class with the nearest_centre tie-break\n",
               centre_differs);
   EXPECT_GT(frames, 0u);
