@@ -29,7 +29,8 @@ void compile_onnx(benchmark::State& state, const char* relative) {
 }
 BENCHMARK_CAPTURE(compile_onnx, nemo_dronet, "models/nemo-dronet/model_int.onnx")
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(compile_onnx, quantlab_dronet_v3, "models/quantlab-dronet-v3/DRONETV3_ql_integerized.onnx")
+BENCHMARK_CAPTURE(compile_onnx, quantlab_dronet_v3,
+                  "models/quantlab-dronet-v3/DRONETV3_ql_integerized.onnx")
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -62,7 +62,8 @@ double predict(const std::string& id, const Target& target) {
     const auto p = conv(16, 16, 32, 64, 3, 1);
     return static_cast<double>(p.macs()) / best_conv_cycles(target, p);
   }
-  if (id == "gapsdk_conv5x5_8core_cycles") return best_conv_cycles(target, conv(112, 112, 1, 100, 5, 0));
+  if (id == "gapsdk_conv5x5_8core_cycles")
+    return best_conv_cycles(target, conv(112, 112, 1, 100, 5, 0));
   if (id == "gapsdk_conv5x5_1core_cycles") {
     Target one = target;
     one.cores = 1;

@@ -1,16 +1,15 @@
 // Re-computes every prediction of models/targets/gap8_calibration.md from the
 // cycle model: the table's "model" and "error" columns must be what the
 // current model and target description give.
+#include "calibration.h"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <fmt/format.h>
-
-#include "calibration.h"
 
 namespace wren::testing {
 namespace {
@@ -42,7 +41,8 @@ int decimals(const std::string& number) {
 }
 
 TEST(Calibration, TableMatchesTheModel) {
-  const auto path = std::filesystem::path(WREN_TEST_SOURCE_DIR) / "models/targets/gap8_calibration.md";
+  const auto path =
+      std::filesystem::path(WREN_TEST_SOURCE_DIR) / "models/targets/gap8_calibration.md";
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
   const backend::Target target = backend::load_default_target();

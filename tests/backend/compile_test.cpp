@@ -1,13 +1,13 @@
+#include "wren/backend/compile.h"
+
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include <filesystem>
-
 #include "plan_validator.h"
 #include "test_graphs.h"
-#include "wren/backend/compile.h"
 #include "wren/backend/report.h"
 #include "wren/base/error.h"
 #include "wren/kernels/select.h"
@@ -53,7 +53,8 @@ void expect_report_consistent(const fb::Plan& plan) {
   EXPECT_EQ(r.total.dma_l1_to_l2_bytes, out);
   EXPECT_EQ(r.total.dma_l3_to_l2_bytes, l3);
   EXPECT_EQ(r.total.tiles, tiles);
-  EXPECT_DOUBLE_EQ(r.total.latency_ms, static_cast<double>(cycles) / plan.target()->cluster_hz() * 1e3);
+  EXPECT_DOUBLE_EQ(r.total.latency_ms,
+                   static_cast<double>(cycles) / plan.target()->cluster_hz() * 1e3);
 }
 
 class DronetAtBudget : public ::testing::TestWithParam<uint32_t> {};
@@ -71,7 +72,8 @@ TEST_P(DronetAtBudget, PlanIsValid) {
   EXPECT_EQ(make_report(*plan.plan()).total.macs, static_cast<uint64_t>(g.macs()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Budgets, DronetAtBudget, ::testing::Values(64000u, 36700u, 32000u, 16000u));
+INSTANTIATE_TEST_SUITE_P(Budgets, DronetAtBudget,
+                         ::testing::Values(64000u, 36700u, 32000u, 16000u));
 
 // PULP-Dronet without its classifier, down to budgets where every layer is
 // cut into many edge tiles.
@@ -117,7 +119,8 @@ TEST(Compile, DronetKeepsResidualBranchesAliveAndStreamsWeights) {
   const ir::Graph g = testing::make_dronet_graph();
   const LoadedPlan plan = compile(g, load_default_target());
   // pool1's output feeds block1.conv1 and block1.bypass (node 4): it must live until then.
-  const fb::Tensor* pool1 = plan->tensors()->Get(static_cast<flatbuffers::uoffset_t>(g.ops[1].output));
+  const fb::Tensor* pool1 =
+      plan->tensors()->Get(static_cast<flatbuffers::uoffset_t>(g.ops[1].output));
   EXPECT_EQ(pool1->last_use(), 4);
   // 320 kB of weights + 360 kB peak activations exceed 448 kB of usable L2: some go to L3.
   EXPECT_GT(plan->l3_bytes(), 0u);
@@ -147,7 +150,8 @@ TEST(Compile, DepthwisePointwiseAvgpool) {
     // The recorded variant is one the predicates allow for the layer.
     for (int n : {1, 2}) {
       const auto allowed = kernels::conv2d_candidates(g.ops[static_cast<std::size_t>(n)].conv(), 8);
-      const auto chosen = static_cast<kernels::KernelId>(plan->nodes()->Get(static_cast<flatbuffers::uoffset_t>(n))->kernel());
+      const auto chosen = static_cast<kernels::KernelId>(
+          plan->nodes()->Get(static_cast<flatbuffers::uoffset_t>(n))->kernel());
       EXPECT_NE(std::find(allowed.begin(), allowed.end(), chosen), allowed.end()) << n;
     }
   }

@@ -1,8 +1,9 @@
+#include "wren/backend/cycle_model.h"
+
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "wren/backend/cycle_model.h"
 #include "wren/kernels/select.h"
 
 namespace wren::backend {
@@ -62,7 +63,8 @@ TEST(CycleModel, RowSplitImbalanceFollowsSplitRange) {
   const Target t = test_target();
   // 9 rows on 8 cores: chunks of 2, so the slowest core does as much as with 16 rows.
   const double nine = conv2d_cycles(t, KernelId::conv2d_im2col_ho, conv(9, 16, 32, 32, 3), false);
-  const double sixteen = conv2d_cycles(t, KernelId::conv2d_im2col_ho, conv(16, 16, 32, 32, 3), false);
+  const double sixteen =
+      conv2d_cycles(t, KernelId::conv2d_im2col_ho, conv(16, 16, 32, 32, 3), false);
   const double eight = conv2d_cycles(t, KernelId::conv2d_im2col_ho, conv(8, 16, 32, 32, 3), false);
   EXPECT_DOUBLE_EQ(nine, sixteen);
   EXPECT_LT(eight, nine);

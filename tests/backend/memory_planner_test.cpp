@@ -1,11 +1,10 @@
+#include "wren/backend/memory_planner.h"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
-
-#include <fmt/format.h>
-
-#include "wren/backend/memory_planner.h"
 
 namespace wren::backend {
 namespace {

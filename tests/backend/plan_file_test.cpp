@@ -46,21 +46,25 @@ TEST(PlanFile, WriteLoadRoundTrip) {
   EXPECT_EQ(again->weights()->size(), plan->weights()->size());
   std::filesystem::remove(path);
   // No temporary left behind.
-  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::temp_directory_path())) {
-    EXPECT_EQ(entry.path().filename().string().find("wren_plan_file_test.wplan.tmp"), std::string::npos);
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::temp_directory_path())) {
+    EXPECT_EQ(entry.path().filename().string().find("wren_plan_file_test.wplan.tmp"),
+              std::string::npos);
   }
 }
 
 TEST(PlanFile, CompileIsDeterministic) {
-  EXPECT_EQ(compile_graph(testing::make_dronet_graph(), load_default_target()).plan_bytes, dronet_plan());
+  EXPECT_EQ(compile_graph(testing::make_dronet_graph(), load_default_target()).plan_bytes,
+            dronet_plan());
 }
 
 TEST(PlanFile, TruncatedPlansAreRejected) {
   const std::vector<uint8_t> bytes = dronet_plan();
-  for (std::size_t keep : {std::size_t{0}, std::size_t{3}, std::size_t{7}, std::size_t{64}, bytes.size() / 2,
-                           bytes.size() - 1}) {
-    EXPECT_EQ(load_error(std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(keep))),
-              ErrorCode::invalid_plan)
+  for (std::size_t keep : {std::size_t{0}, std::size_t{3}, std::size_t{7}, std::size_t{64},
+                           bytes.size() / 2, bytes.size() - 1}) {
+    EXPECT_EQ(
+        load_error(std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(keep))),
+        ErrorCode::invalid_plan)
         << keep;
   }
 }

@@ -1,11 +1,11 @@
 #include "plan_validator.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <map>
 #include <tuple>
-
-#include <fmt/format.h>
 
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/kernel_id.h"
@@ -25,7 +25,9 @@ struct Range {
   bool inside(const Range& o) const { return begin >= o.begin && end <= o.end; }
 };
 
-int elem_bytes(fb::DType d) { return d == fb::DType::i32 ? 4 : 1; }
+int elem_bytes(fb::DType d) {
+  return d == fb::DType::i32 ? 4 : 1;
+}
 
 class Validator {
  public:
@@ -40,14 +42,19 @@ class Validator {
     budget_ = target->l1_budget_bytes();
     cores_ = target->cores();
     l2_usable_ = uint64_t{target->l2_bytes()} - target->l2_reserved_bytes();
-    if (budget_ > target->l1_bytes()) problem("L1 budget {} exceeds L1 {}", budget_, target->l1_bytes());
-    if (plan_.l1_peak_bytes() > budget_) problem("l1_peak_bytes {} > budget {}", plan_.l1_peak_bytes(), budget_);
-    if (plan_.l2_peak_bytes() > l2_usable_) problem("l2_peak_bytes {} > usable L2 {}", plan_.l2_peak_bytes(), l2_usable_);
-    if (plan_.l3_bytes() > target->l3_bytes()) problem("l3_bytes {} > L3 {}", plan_.l3_bytes(), target->l3_bytes());
+    if (budget_ > target->l1_bytes())
+      problem("L1 budget {} exceeds L1 {}", budget_, target->l1_bytes());
+    if (plan_.l1_peak_bytes() > budget_)
+      problem("l1_peak_bytes {} > budget {}", plan_.l1_peak_bytes(), budget_);
+    if (plan_.l2_peak_bytes() > l2_usable_)
+      problem("l2_peak_bytes {} > usable L2 {}", plan_.l2_peak_bytes(), l2_usable_);
+    if (plan_.l3_bytes() > target->l3_bytes())
+      problem("l3_bytes {} > L3 {}", plan_.l3_bytes(), target->l3_bytes());
     check_memory_map();
     l1_.assign(target->l1_bytes(), 0);
     l2_.assign(l2_usable_, 0);
-    for (flatbuffers::uoffset_t i = 0; i < plan_.nodes()->size() && problems_.size() < kMaxProblems; ++i) {
+    for (flatbuffers::uoffset_t i = 0; i < plan_.nodes()->size() && problems_.size() < kMaxProblems;
+         ++i) {
       check_node(static_cast<int>(i), *plan_.nodes()->Get(i));
     }
     return problems_;
@@ -56,19 +63,24 @@ class Validator {
  private:
   template <class... Args>
   void problem(fmt::format_string<Args...> f, Args&&... args) {
-    if (problems_.size() < kMaxProblems) problems_.push_back(fmt::format(f, std::forward<Args>(args)...));
+    if (problems_.size() < kMaxProblems)
+      problems_.push_back(fmt::format(f, std::forward<Args>(args)...));
   }
 
-  const fb::Tensor& tensor(int id) const { return *plan_.tensors()->Get(static_cast<flatbuffers::uoffset_t>(id)); }
+  const fb::Tensor& tensor(int id) const {
+    return *plan_.tensors()->Get(static_cast<flatbuffers::uoffset_t>(id));
+  }
 
   void check_memory_map() {
     if (!plan_.memory_map()) return problem("no memory map");
     const auto& map = *plan_.memory_map();
     for (flatbuffers::uoffset_t i = 0; i < map.size(); ++i) {
       const fb::MemoryRegion* a = map.Get(i);
-      const uint64_t limit = a->level() == fb::MemLevel::l2 ? l2_usable_ : plan_.target()->l3_bytes();
+      const uint64_t limit =
+          a->level() == fb::MemLevel::l2 ? l2_usable_ : plan_.target()->l3_bytes();
       if (uint64_t{a->offset()} + a->bytes() > limit) {
-        problem("region '{}' [{}, +{}) outside its level", a->name()->str(), a->offset(), a->bytes());
+        problem("region '{}' [{}, +{}) outside its level", a->name()->str(), a->offset(),
+                a->bytes());
       }
       for (flatbuffers::uoffset_t j = i + 1; j < map.size(); ++j) {
         const fb::MemoryRegion* b = map.Get(j);
@@ -76,7 +88,8 @@ class Validator {
         const bool alive = a->first_use() <= b->last_use() && b->first_use() <= a->last_use();
         const Range ra{a->offset(), uint64_t{a->offset()} + a->bytes()};
         const Range rb{b->offset(), uint64_t{b->offset()} + b->bytes()};
-        if (alive && ra.overlaps(rb)) problem("regions '{}' and '{}' overlap", a->name()->str(), b->name()->str());
+        if (alive && ra.overlaps(rb))
+          problem("regions '{}' and '{}' overlap", a->name()->str(), b->name()->str());
       }
     }
   }
@@ -94,19 +107,23 @@ class Validator {
       problem("{}: empty transfer", where);
       return false;
     }
-    const uint64_t src_last = uint64_t{t.src_offset()} + uint64_t{t.count_2() - 1} * t.src_stride_2() +
+    const uint64_t src_last = uint64_t{t.src_offset()} +
+                              uint64_t{t.count_2() - 1} * t.src_stride_2() +
                               uint64_t{t.count_1() - 1} * t.src_stride_1() + t.inner_bytes();
-    const uint64_t dst_last = uint64_t{t.dst_offset()} + uint64_t{t.count_2() - 1} * t.dst_stride_2() +
+    const uint64_t dst_last = uint64_t{t.dst_offset()} +
+                              uint64_t{t.count_2() - 1} * t.dst_stride_2() +
                               uint64_t{t.count_1() - 1} * t.dst_stride_1() + t.inner_bytes();
     if (src_last > src_limit || dst_last > dst_limit) {
-      problem("{}: transfer out of bounds (src end {} of {}, dst end {} of {})", where, src_last, src_limit,
-              dst_last, dst_limit);
+      problem("{}: transfer out of bounds (src end {} of {}, dst end {} of {})", where, src_last,
+              src_limit, dst_last, dst_limit);
       return false;
     }
     for (uint32_t j2 = 0; j2 < t.count_2(); ++j2) {
       for (uint32_t j1 = 0; j1 < t.count_1(); ++j1) {
-        const uint64_t s = t.src_offset() + uint64_t{j2} * t.src_stride_2() + uint64_t{j1} * t.src_stride_1();
-        const uint64_t d = t.dst_offset() + uint64_t{j2} * t.dst_stride_2() + uint64_t{j1} * t.dst_stride_1();
+        const uint64_t s =
+            t.src_offset() + uint64_t{j2} * t.src_stride_2() + uint64_t{j1} * t.src_stride_1();
+        const uint64_t d =
+            t.dst_offset() + uint64_t{j2} * t.dst_stride_2() + uint64_t{j1} * t.dst_stride_1();
         std::copy_n(src->begin() + static_cast<std::ptrdiff_t>(s), t.inner_bytes(),
                     dst->begin() + static_cast<std::ptrdiff_t>(d));
       }
@@ -137,22 +154,25 @@ class Validator {
 
   // Checks `count` bytes of L1 at `l1` against expected tags.
   template <class Expected>
-  void expect_l1(const std::string& where, const fb::L1Buffer* b, uint64_t count, Expected expected) {
+  void expect_l1(const std::string& where, const fb::L1Buffer* b, uint64_t count,
+                 Expected expected) {
     if (!b) return problem("{}: buffer missing", where);
-    if (count > b->bytes()) return problem("{}: buffer of {} B, needs {} B", where, b->bytes(), count);
+    if (count > b->bytes())
+      return problem("{}: buffer of {} B, needs {} B", where, b->bytes(), count);
     for (uint64_t k = 0; k < count; ++k) {
       const uint32_t want = expected(k);
       const uint32_t got = l1_[b->offset() + k];
       if (got != want) {
-        return problem("{}: L1 byte {} (buffer +{}) holds tag {:#x}, expected {:#x}", where, b->offset() + k, k,
-                       got, want);
+        return problem("{}: L1 byte {} (buffer +{}) holds tag {:#x}, expected {:#x}", where,
+                       b->offset() + k, k, got, want);
       }
     }
   }
 
   void check_node(int index, const fb::Node& node) {
     const std::string name = node.name() ? node.name()->str() : fmt::format("#{}", index);
-    if (!kernels::is_valid_kernel_id(node.kernel())) return problem("{}: invalid kernel id {}", name, node.kernel());
+    if (!kernels::is_valid_kernel_id(node.kernel()))
+      return problem("{}: invalid kernel id {}", name, node.kernel());
     const auto kernel = static_cast<kernels::KernelId>(node.kernel());
     if (static_cast<int>(kernels::kernel_info(kernel).op) != static_cast<int>(node.op())) {
       problem("{}: kernel {} does not implement {}", name, kernels::kernel_name(kernel),
@@ -173,7 +193,8 @@ class Validator {
     if (seg && seg->level() == fb::MemLevel::l3) {
       l3_.resize(std::max<std::size_t>(plan_.l3_bytes(), seg->level_offset() + seg->bytes()));
       for (std::size_t a = 0; a < l3_.size(); ++a) l3_[a] = kL3Tag | static_cast<uint32_t>(a);
-      if (!node.l3_prefetch() || node.l3_prefetch()->size() == 0) problem("{}: L3 weights without prefetch", name);
+      if (!node.l3_prefetch() || node.l3_prefetch()->size() == 0)
+        problem("{}: L3 weights without prefetch", name);
       if (node.l3_prefetch()) {
         for (const fb::DmaTransfer* t : *node.l3_prefetch()) {
           if (t->src_level() != fb::MemLevel::l3 || t->dst_level() != fb::MemLevel::l2) {
@@ -184,21 +205,24 @@ class Validator {
       }
     }
     const auto seg_tag = [&](uint64_t j) -> uint32_t {
-      return seg->level() == fb::MemLevel::l3 ? kL3Tag | static_cast<uint32_t>(seg->level_offset() + j)
-                                              : static_cast<uint32_t>(seg->exec_l2_offset() + j + 1);
+      return seg->level() == fb::MemLevel::l3
+                 ? kL3Tag | static_cast<uint32_t>(seg->level_offset() + j)
+                 : static_cast<uint32_t>(seg->exec_l2_offset() + j + 1);
     };
     if (seg && seg->level() == fb::MemLevel::l2 && seg->level_offset() != seg->exec_l2_offset()) {
       problem("{}: resident weights executed from another L2 offset", name);
     }
     // The blob part of this segment must match the sizes it declares.
-    if (seg && uint64_t{seg->blob_offset()} + seg->bytes() > (plan_.weights() ? plan_.weights()->size() : 0)) {
+    if (seg && uint64_t{seg->blob_offset()} + seg->bytes() >
+                   (plan_.weights() ? plan_.weights()->size() : 0)) {
       problem("{}: segment outside the weights blob", name);
     }
 
     std::vector<uint8_t> covered(static_cast<std::size_t>(out.h()) * out.w() * out.c(), 0);
     std::map<std::tuple<int, int, int>, int> next_in_ch;  // output region -> next input channel
     const auto& tiles = *node.tiles();
-    for (flatbuffers::uoffset_t ti = 0; ti < tiles.size() && problems_.size() < kMaxProblems; ++ti) {
+    for (flatbuffers::uoffset_t ti = 0; ti < tiles.size() && problems_.size() < kMaxProblems;
+         ++ti) {
       const fb::Tile& tile = *tiles.Get(ti);
       const std::string where = fmt::format("{} tile {}", name, ti);
       if (!tile.buffers()) {
@@ -208,14 +232,18 @@ class Validator {
       // Buffers inside the budget and disjoint.
       const auto& bufs = *tile.buffers();
       for (flatbuffers::uoffset_t a = 0; a < bufs.size(); ++a) {
-        const Range ra{bufs.Get(a)->offset(), uint64_t{bufs.Get(a)->offset()} + bufs.Get(a)->bytes()};
-        if (ra.end > budget_) problem("{}: {} buffer ends at {} > budget {}", where,
-                                      fb::EnumNameBufferKind(bufs.Get(a)->kind()), ra.end, budget_);
+        const Range ra{bufs.Get(a)->offset(),
+                       uint64_t{bufs.Get(a)->offset()} + bufs.Get(a)->bytes()};
+        if (ra.end > budget_)
+          problem("{}: {} buffer ends at {} > budget {}", where,
+                  fb::EnumNameBufferKind(bufs.Get(a)->kind()), ra.end, budget_);
         for (flatbuffers::uoffset_t b = a + 1; b < bufs.size(); ++b) {
-          const Range rb{bufs.Get(b)->offset(), uint64_t{bufs.Get(b)->offset()} + bufs.Get(b)->bytes()};
-          if (ra.overlaps(rb)) problem("{}: buffers {} and {} overlap", where,
-                                       fb::EnumNameBufferKind(bufs.Get(a)->kind()),
-                                       fb::EnumNameBufferKind(bufs.Get(b)->kind()));
+          const Range rb{bufs.Get(b)->offset(),
+                         uint64_t{bufs.Get(b)->offset()} + bufs.Get(b)->bytes()};
+          if (ra.overlaps(rb))
+            problem("{}: buffers {} and {} overlap", where,
+                    fb::EnumNameBufferKind(bufs.Get(a)->kind()),
+                    fb::EnumNameBufferKind(bufs.Get(b)->kind()));
         }
       }
       // Double buffering: against the tile running while this one loads.
@@ -262,8 +290,11 @@ class Validator {
           }
           for (const Range& row : transfer_rows(*t, true)) {
             bool inside = false;
-            for (const fb::L1Buffer* b : bufs) inside |= row.inside({b->offset(), uint64_t{b->offset()} + b->bytes()});
-            if (!inside) problem("{}: DMA in row [{}, {}) outside the tile's buffers", where, row.begin, row.end);
+            for (const fb::L1Buffer* b : bufs)
+              inside |= row.inside({b->offset(), uint64_t{b->offset()} + b->bytes()});
+            if (!inside)
+              problem("{}: DMA in row [{}, {}) outside the tile's buffers", where, row.begin,
+                      row.end);
           }
           apply(where + " in", *t);
         }
@@ -277,14 +308,16 @@ class Validator {
           const uint64_t byte = k % e, el = k / e;
           const uint64_t ch = el % tile.in_chs(), px = el / tile.in_chs();
           const uint64_t x = px % tile.in_cols(), y = px / tile.in_cols();
-          const uint64_t flat = node.op() == fb::OpType::linear
-                                    ? tile.in_ch_begin() + ch
-                                    : ((tile.in_row_begin() + y) * t.w() + tile.in_col_begin() + x) * t.c() +
-                                          tile.in_ch_begin() + ch;
+          const uint64_t flat =
+              node.op() == fb::OpType::linear
+                  ? tile.in_ch_begin() + ch
+                  : ((tile.in_row_begin() + y) * t.w() + tile.in_col_begin() + x) * t.c() +
+                        tile.in_ch_begin() + ch;
           return static_cast<uint32_t>(t.offset() + flat * e + byte + 1);
         };
       };
-      const uint64_t in_bytes = uint64_t{static_cast<uint32_t>(tile.in_rows())} * tile.in_cols() * tile.in_chs() * ie;
+      const uint64_t in_bytes =
+          uint64_t{static_cast<uint32_t>(tile.in_rows())} * tile.in_cols() * tile.in_chs() * ie;
       expect_l1(where + " input", find(tile, fb::BufferKind::input), in_bytes, input_tag(in, ie));
       if (in2) {
         expect_l1(where + " input2", find(tile, fb::BufferKind::input2), in_bytes,
@@ -294,7 +327,8 @@ class Validator {
 
       // Run: the kernel fills the output buffer; the transfers out must put
       // each of its bytes at its place in the output tensor.
-      const uint64_t out_elems = uint64_t{static_cast<uint32_t>(tile.out_rows())} * tile.out_cols() * tile.out_chs();
+      const uint64_t out_elems =
+          uint64_t{static_cast<uint32_t>(tile.out_rows())} * tile.out_cols() * tile.out_chs();
       if (tile.in_ch_last()) {
         const fb::L1Buffer* ob = find(tile, fb::BufferKind::output);
         if (!ob) {
@@ -303,9 +337,11 @@ class Validator {
         }
         if (out_elems * oe > ob->bytes()) problem("{}: output buffer too small", where);
         for (uint64_t k = 0; k < std::min<uint64_t>(out_elems * oe, ob->bytes()); ++k) {
-          l1_[ob->offset() + k] = kOutTag | (static_cast<uint32_t>(ti % 4096) << 16) | static_cast<uint32_t>(k);
+          l1_[ob->offset() + k] =
+              kOutTag | (static_cast<uint32_t>(ti % 4096) << 16) | static_cast<uint32_t>(k);
         }
-        if (!tile.dma_out() || tile.dma_out()->size() == 0) problem("{}: output never written out", where);
+        if (!tile.dma_out() || tile.dma_out()->size() == 0)
+          problem("{}: output never written out", where);
         if (tile.dma_out()) {
           for (const fb::DmaTransfer* t : *tile.dma_out()) {
             if (t->src_level() != fb::MemLevel::l1 || t->dst_level() != fb::MemLevel::l2) {
@@ -328,18 +364,22 @@ class Validator {
         for (uint64_t el = 0; el < out_elems; ++el) {
           const uint64_t ch = el % tile.out_chs(), px = el / tile.out_chs();
           const uint64_t x = px % tile.out_cols(), y = px / tile.out_cols();
-          const uint64_t r = tile.out_row_begin() + y, c = tile.out_col_begin() + x, o = tile.out_ch_begin() + ch;
-          const uint64_t flat = node.op() == fb::OpType::linear ? o : (r * out.w() + c) * out.c() + o;
+          const uint64_t r = tile.out_row_begin() + y, c = tile.out_col_begin() + x,
+                         o = tile.out_ch_begin() + ch;
+          const uint64_t flat =
+              node.op() == fb::OpType::linear ? o : (r * out.w() + c) * out.c() + o;
           if (flat >= covered.size()) {
             problem("{}: output element outside the tensor", where);
             break;
           }
           ++covered[flat];
           for (int b = 0; b < oe; ++b) {
-            const uint32_t want = kOutTag | (static_cast<uint32_t>(ti % 4096) << 16) | static_cast<uint32_t>(el * oe + b);
+            const uint32_t want = kOutTag | (static_cast<uint32_t>(ti % 4096) << 16) |
+                                  static_cast<uint32_t>(el * oe + b);
             const uint32_t got = l2_[out.offset() + flat * oe + b];
             if (got != want) {
-              problem("{}: output ({}, {}, {}) byte {} not written from this tile", where, r, c, o, b);
+              problem("{}: output ({}, {}, {}) byte {} not written from this tile", where, r, c, o,
+                      b);
               el = out_elems;
               break;
             }
@@ -352,19 +392,22 @@ class Validator {
       // Input-channel tiles of one output region: contiguous, in order, complete.
       const fb::Conv2dParams* cp = node.params_as_Conv2dParams();
       if (!cp || cp->groups() != 1) {
-        if (!tile.in_ch_first() || !tile.in_ch_last()) problem("{}: partial sums on a {} node", where,
-                                                               fb::EnumNameOpType(node.op()));
+        if (!tile.in_ch_first() || !tile.in_ch_last())
+          problem("{}: partial sums on a {} node", where, fb::EnumNameOpType(node.op()));
         continue;
       }
-      const auto key = std::make_tuple(tile.out_row_begin(), tile.out_col_begin(), tile.out_ch_begin());
+      const auto key =
+          std::make_tuple(tile.out_row_begin(), tile.out_col_begin(), tile.out_ch_begin());
       const int expected_begin = tile.in_ch_first() ? 0 : next_in_ch[key];
       if (tile.in_ch_first() != (tile.in_ch_begin() == 0) || tile.in_ch_begin() != expected_begin) {
-        problem("{}: input channels start at {}, expected {}", where, tile.in_ch_begin(), expected_begin);
+        problem("{}: input channels start at {}, expected {}", where, tile.in_ch_begin(),
+                expected_begin);
       }
       next_in_ch[key] = tile.in_ch_begin() + tile.in_chs();
     }
     for (const auto& [region, end] : next_in_ch) {
-      if (end != in.c()) problem("{}: input channels of a tile stop at {} of {}", name, end, in.c());
+      if (end != in.c())
+        problem("{}: input channels of a tile stop at {} of {}", name, end, in.c());
     }
     for (std::size_t k = 0; k < covered.size(); ++k) {
       if (covered[k] != 1) {
@@ -375,15 +418,15 @@ class Validator {
   }
 
   // Receptive field, tile params, buffer sizes.
-  void check_geometry(const std::string& where, const fb::Node& node, const fb::Tile& tile, const fb::Tensor& in,
-                      const fb::Tensor& out) {
-    const auto extent = [&](int o0, int n, int stride, int k, int pad, int size, int got_begin, int got_size,
-                            int got_pad_lo, int got_pad_hi, const char* dim) {
+  void check_geometry(const std::string& where, const fb::Node& node, const fb::Tile& tile,
+                      const fb::Tensor& in, const fb::Tensor& out) {
+    const auto extent = [&](int o0, int n, int stride, int k, int pad, int size, int got_begin,
+                            int got_size, int got_pad_lo, int got_pad_hi, const char* dim) {
       const int start = o0 * stride - pad, end = (o0 + n - 1) * stride - pad + k;
       const int a = std::max(0, start), b = std::min(size, end);
       if (got_begin != a || got_size != b - a || got_pad_lo != a - start || got_pad_hi != end - b) {
-        problem("{}: {} input [{}, +{}) pads {}/{}, receptive field is [{}, +{}) pads {}/{}", where, dim, got_begin,
-                got_size, got_pad_lo, got_pad_hi, a, b - a, a - start, end - b);
+        problem("{}: {} input [{}, +{}) pads {}/{}, receptive field is [{}, +{}) pads {}/{}", where,
+                dim, got_begin, got_size, got_pad_lo, got_pad_hi, a, b - a, a - start, end - b);
       }
     };
     if (tile.out_rows() <= 0 || tile.out_cols() <= 0 || tile.out_chs() <= 0 || tile.in_chs() <= 0) {
@@ -394,36 +437,43 @@ class Validator {
         const fb::Conv2dParams* lp = node.params_as_Conv2dParams();
         const fb::Conv2dParams* tp = tile.params_as_Conv2dParams();
         if (!lp || !tp) return problem("{}: conv params missing", where);
-        const kernels::Conv2dParams l = plan_params::to_kernel(*lp), t = plan_params::to_kernel(*tp);
-        extent(tile.out_row_begin(), tile.out_rows(), l.stride_h, l.k_h, l.pad_top, in.h(), tile.in_row_begin(),
-               tile.in_rows(), t.pad_top, t.pad_bottom, "rows");
-        extent(tile.out_col_begin(), tile.out_cols(), l.stride_w, l.k_w, l.pad_left, in.w(), tile.in_col_begin(),
-               tile.in_cols(), t.pad_left, t.pad_right, "cols");
+        const kernels::Conv2dParams l = plan_params::to_kernel(*lp),
+                                    t = plan_params::to_kernel(*tp);
+        extent(tile.out_row_begin(), tile.out_rows(), l.stride_h, l.k_h, l.pad_top, in.h(),
+               tile.in_row_begin(), tile.in_rows(), t.pad_top, t.pad_bottom, "rows");
+        extent(tile.out_col_begin(), tile.out_cols(), l.stride_w, l.k_w, l.pad_left, in.w(),
+               tile.in_col_begin(), tile.in_cols(), t.pad_left, t.pad_right, "cols");
         const std::string why = kernels::validate_conv2d(t);
         if (!why.empty()) problem("{}: tile params invalid: {}", where, why);
         const bool depthwise = l.groups > 1 && l.groups == l.in_c && l.groups == l.out_c;
         if (t.in_h != tile.in_rows() || t.in_w != tile.in_cols() || t.out_h != tile.out_rows() ||
             t.out_w != tile.out_cols() || t.out_c != tile.out_chs() || t.in_c != tile.in_chs() ||
-            t.k_h != l.k_h || t.k_w != l.k_w || t.stride_h != l.stride_h || t.stride_w != l.stride_w ||
-            t.in_type != l.in_type || t.out_type != (tile.in_ch_last() ? l.out_type : kernels::DType::i32) ||
+            t.k_h != l.k_h || t.k_w != l.k_w || t.stride_h != l.stride_h ||
+            t.stride_w != l.stride_w || t.in_type != l.in_type ||
+            t.out_type != (tile.in_ch_last() ? l.out_type : kernels::DType::i32) ||
             (depthwise ? t.groups != tile.out_chs() : t.groups != l.groups)) {
           problem("{}: tile params disagree with the tile geometry", where);
         }
-        if (depthwise && tile.in_ch_begin() != tile.out_ch_begin()) problem("{}: depthwise channels differ", where);
+        if (depthwise && tile.in_ch_begin() != tile.out_ch_begin())
+          problem("{}: depthwise channels differ", where);
         if (l.groups > 1 && !depthwise && (tile.out_chs() != l.out_c || tile.in_chs() != l.in_c)) {
           problem("{}: grouped convolution tiled over channels", where);
         }
         const auto kernel = static_cast<kernels::KernelId>(node.kernel());
-        if (kernel == kernels::KernelId::conv2d_im2col_ho || kernel == kernels::KernelId::conv2d_im2col_co) {
+        if (kernel == kernels::KernelId::conv2d_im2col_ho ||
+            kernel == kernels::KernelId::conv2d_im2col_co) {
           const fb::L1Buffer* s = find(tile, fb::BufferKind::im2col);
           const uint64_t need = kernels::conv2d_im2col_scratch_bytes(t);
-          if (!s || s->bytes_per_core() < need || uint64_t{s->bytes_per_core()} * cores_ > s->bytes()) {
-            problem("{}: im2col scratch missing or smaller than {} B x {} cores", where, need, cores_);
+          if (!s || s->bytes_per_core() < need ||
+              uint64_t{s->bytes_per_core()} * cores_ > s->bytes()) {
+            problem("{}: im2col scratch missing or smaller than {} B x {} cores", where, need,
+                    cores_);
           }
         }
         if (!(tile.in_ch_first() && tile.in_ch_last())) {
           const fb::L1Buffer* p = find(tile, fb::BufferKind::psum);
-          if (!p || p->bytes() < uint64_t{static_cast<uint32_t>(tile.out_rows())} * tile.out_cols() * tile.out_chs() * 4) {
+          if (!p || p->bytes() < uint64_t{static_cast<uint32_t>(tile.out_rows())} *
+                                     tile.out_cols() * tile.out_chs() * 4) {
             problem("{}: partial sums without a large enough psum buffer", where);
           }
         }
@@ -434,11 +484,12 @@ class Validator {
         const fb::Pool2dParams* lp = node.params_as_Pool2dParams();
         const fb::Pool2dParams* tp = tile.params_as_Pool2dParams();
         if (!lp || !tp) return problem("{}: pool params missing", where);
-        const kernels::Pool2dParams l = plan_params::to_kernel(*lp), t = plan_params::to_kernel(*tp);
-        extent(tile.out_row_begin(), tile.out_rows(), l.stride_h, l.k_h, l.pad_top, in.h(), tile.in_row_begin(),
-               tile.in_rows(), t.pad_top, t.pad_bottom, "rows");
-        extent(tile.out_col_begin(), tile.out_cols(), l.stride_w, l.k_w, l.pad_left, in.w(), tile.in_col_begin(),
-               tile.in_cols(), t.pad_left, t.pad_right, "cols");
+        const kernels::Pool2dParams l = plan_params::to_kernel(*lp),
+                                    t = plan_params::to_kernel(*tp);
+        extent(tile.out_row_begin(), tile.out_rows(), l.stride_h, l.k_h, l.pad_top, in.h(),
+               tile.in_row_begin(), tile.in_rows(), t.pad_top, t.pad_bottom, "rows");
+        extent(tile.out_col_begin(), tile.out_cols(), l.stride_w, l.k_w, l.pad_left, in.w(),
+               tile.in_col_begin(), tile.in_cols(), t.pad_left, t.pad_right, "cols");
         const std::string why = kernels::validate_pool2d(t);
         if (!why.empty()) problem("{}: tile params invalid: {}", where, why);
         if (t.out_h != tile.out_rows() || t.out_w != tile.out_cols() || t.c != tile.out_chs() ||
@@ -473,7 +524,8 @@ class Validator {
   }
 
   template <class SegTag>
-  void check_params(const std::string& where, const fb::Node& node, const fb::Tile& tile, SegTag seg_tag) {
+  void check_params(const std::string& where, const fb::Node& node, const fb::Tile& tile,
+                    SegTag seg_tag) {
     const fb::ParamSegment* seg = node.segment();
     const int oc0 = tile.out_ch_begin(), ocs = tile.out_chs();
     if (node.op() == fb::OpType::conv2d) {
@@ -483,20 +535,23 @@ class Validator {
       const uint64_t cin = static_cast<uint64_t>(l.in_c / l.groups);
       const uint64_t ics = dense ? static_cast<uint64_t>(tile.in_chs()) : cin;
       const uint64_t ic0 = dense ? static_cast<uint64_t>(tile.in_ch_begin()) : 0;
-      expect_l1(where + " weights", find(tile, fb::BufferKind::weights), ocs * kk * ics, [&](uint64_t k) {
-        const uint64_t i = k % ics, w = (k / ics) % kk, o = k / ics / kk;
-        return seg_tag(seg->weights_offset() + ((oc0 + o) * kk + w) * cin + ic0 + i);
-      });
+      expect_l1(where + " weights", find(tile, fb::BufferKind::weights), ocs * kk * ics,
+                [&](uint64_t k) {
+                  const uint64_t i = k % ics, w = (k / ics) % kk, o = k / ics / kk;
+                  return seg_tag(seg->weights_offset() + ((oc0 + o) * kk + w) * cin + ic0 + i);
+                });
     } else if (node.op() == fb::OpType::linear) {
       const uint64_t in = static_cast<uint64_t>(node.params_as_LinearParams()->in_features());
-      expect_l1(where + " weights", find(tile, fb::BufferKind::weights), ocs * in,
-                [&](uint64_t k) { return seg_tag(seg->weights_offset() + (oc0 + k / in) * in + k % in); });
+      expect_l1(where + " weights", find(tile, fb::BufferKind::weights), ocs * in, [&](uint64_t k) {
+        return seg_tag(seg->weights_offset() + (oc0 + k / in) * in + k % in);
+      });
     }
     if (node.requant()) {
       const uint64_t n = node.requant()->channels() == 1 ? 1 : static_cast<uint64_t>(ocs);
       const uint64_t first = node.requant()->channels() == 1 ? 0 : static_cast<uint64_t>(oc0);
       if (seg->requant_bytes() != uint64_t{static_cast<uint32_t>(node.requant()->channels())} * 8) {
-        problem("{}: requant arrays of {} B for {} channels", where, seg->requant_bytes(), node.requant()->channels());
+        problem("{}: requant arrays of {} B for {} channels", where, seg->requant_bytes(),
+                node.requant()->channels());
       }
       expect_l1(where + " requant", find(tile, fb::BufferKind::requant), n * 16, [&](uint64_t k) {
         const uint64_t part = k / (n * 8), j = k % (n * 8);
@@ -505,7 +560,9 @@ class Validator {
     }
     if (seg->bias_bytes() > 0) {
       expect_l1(where + " bias", find(tile, fb::BufferKind::bias), static_cast<uint64_t>(ocs) * 4,
-                [&](uint64_t k) { return seg_tag(seg->bias_offset() + static_cast<uint64_t>(oc0) * 4 + k); });
+                [&](uint64_t k) {
+                  return seg_tag(seg->bias_offset() + static_cast<uint64_t>(oc0) * 4 + k);
+                });
     }
   }
 
@@ -519,6 +576,8 @@ class Validator {
 
 }  // namespace
 
-std::vector<std::string> validate_plan(const fb::Plan& plan) { return Validator(plan).run(); }
+std::vector<std::string> validate_plan(const fb::Plan& plan) {
+  return Validator(plan).run();
+}
 
 }  // namespace wren::testing

@@ -1,10 +1,11 @@
+#include "wren/backend/target.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "wren/backend/target.h"
 #include "wren/base/error.h"
 
 namespace wren::backend {
@@ -63,7 +64,8 @@ TEST(Target, RejectsBadValues) {
     return ErrorCode::internal;
   };
   EXPECT_EQ(code_of(with_line(default_text(), "cores", "cores = 0")), ErrorCode::invalid_config);
-  EXPECT_EQ(code_of(with_line(default_text(), "cores", "cores = \"eight\"")), ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "cores", "cores = \"eight\"")),
+            ErrorCode::invalid_config);
   EXPECT_EQ(code_of(with_line(default_text(), "tile_budget_bytes", "tile_budget_bytes = 60000")),
             ErrorCode::invalid_config);
   EXPECT_EQ(code_of(with_line(default_text(), "alignment_bytes", "alignment_bytes = 6")),

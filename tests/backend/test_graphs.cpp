@@ -145,7 +145,7 @@ ir::Graph make_mobilenet_v1_graph(int resolution) {
   Builder b("mobilenet-v1-1.0-" + std::to_string(resolution));
   int x = b.input(resolution, resolution, 3);
   x = b.conv("conv0", x, 32, 3, 2, 1);
-  const int plan[13][2] = {{64, 1},  {128, 2}, {128, 1}, {256, 2},  {256, 1},  {512, 2}, {512, 1},
+  const int plan[13][2] = {{64, 1},  {128, 2}, {128, 1}, {256, 2}, {256, 1},  {512, 2}, {512, 1},
                            {512, 1}, {512, 1}, {512, 1}, {512, 1}, {1024, 2}, {1024, 1}};
   for (int i = 0; i < 13; ++i) {
     const int c = b.conv("dw" + std::to_string(i + 1), x, 0, 3, plan[i][1], 1, -1);

@@ -44,19 +44,22 @@ ir::Graph load_graph(const CompileOptions& o) {
   frontend::ImportOptions options;
   if (!o.dialect.empty()) {
     options.dialect = ir::dialect_from_name(o.dialect);
-    if (!options.dialect) fail(ErrorCode::usage, "--dialect {}: expected nemo, quantlab or float", o.dialect);
+    if (!options.dialect)
+      fail(ErrorCode::usage, "--dialect {}: expected nemo, quantlab or float", o.dialect);
   }
   return frontend::import_onnx(o.model, options);
 }
 
 void run_compile(const CompileOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  backend::Target target = o.target.empty() ? backend::load_default_target() : backend::load_target(o.target);
+  backend::Target target =
+      o.target.empty() ? backend::load_default_target() : backend::load_target(o.target);
   if (o.l1_budget != 0) backend::set_l1_budget(target, o.l1_budget);
   const ir::Graph graph = load_graph(o);
   const backend::CompileResult result = backend::compile_graph(graph, target);
   backend::write_plan_file(o.output, result.plan_bytes);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (o.quiet) return;
   const LoadedPlan plan = load_plan_bytes(result.plan_bytes, o.output);
   const backend::Report report = backend::make_report(*plan.plan());
@@ -72,10 +75,12 @@ void add_compile_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("compile", "compile an ONNX model into a tiled GAP8 plan");
   cmd->add_option("model", opts->model, "ONNX model (NEMO, Quantlab or float)")->required();
   cmd->add_option("-o,--output", opts->output, "plan file to write")->required();
-  cmd->add_option("--target", opts->target, "target description (default models/targets/gap8.toml)");
+  cmd->add_option("--target", opts->target,
+                  "target description (default models/targets/gap8.toml)");
   cmd->add_option("--l1-budget", opts->l1_budget, "L1 bytes for tiles (default: the target's)");
   cmd->add_option("--dialect", opts->dialect, "nemo, quantlab or float (default: detected)");
-  cmd->add_option("--calibration", opts->calibration, "calibration images or folders (float models)");
+  cmd->add_option("--calibration", opts->calibration,
+                  "calibration images or folders (float models)");
   cmd->add_flag("--memory-map", opts->memory_map, "print the L2 memory map");
   cmd->add_flag("-q,--quiet", opts->quiet, "print nothing on success");
   cmd->callback([opts] { run_compile(*opts); });

@@ -39,9 +39,11 @@ void run_report(const ReportOptions& o) {
 
 void add_report_command(CLI::App& app) {
   auto opts = std::make_shared<ReportOptions>();
-  CLI::App* cmd = app.add_subcommand("report", "per-layer cycle, memory and DMA estimate of a plan");
+  CLI::App* cmd =
+      app.add_subcommand("report", "per-layer cycle, memory and DMA estimate of a plan");
   cmd->add_option("plan", opts->plan, "plan file (from wren compile)")->required();
-  cmd->add_option("--format", opts->format, "table, json or csv")->check(CLI::IsMember({"table", "json", "csv"}));
+  cmd->add_option("--format", opts->format, "table, json or csv")
+      ->check(CLI::IsMember({"table", "json", "csv"}));
   cmd->add_option("--plot", opts->plot, "also write a PNG plot here");
   cmd->callback([opts] { run_report(*opts); });
 }

@@ -18,7 +18,9 @@ namespace {
 
 using plan_params::to_fb;
 
-uint64_t align_up(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
+uint64_t align_up(uint64_t v, uint64_t a) {
+  return (v + a - 1) / a * a;
+}
 
 uint64_t tensor_bytes(const ir::Tensor& t) {
   return static_cast<uint64_t>(t.shape.elements()) * kernels::dtype_bytes(t.dtype);
@@ -26,15 +28,16 @@ uint64_t tensor_bytes(const ir::Tensor& t) {
 
 void expect_shape(const ir::Op& op, const ir::Tensor& t, int h, int w, int c, const char* what) {
   if (t.shape.h != h || t.shape.w != w || t.shape.c != c) {
-    fail(ErrorCode::invalid_model, "layer '{}': {} tensor '{}' is {}x{}x{}, the {} params say {}x{}x{}",
-         op.name, what, t.name, t.shape.h, t.shape.w, t.shape.c, ir::op_type_name(op.type), h, w, c);
+    fail(ErrorCode::invalid_model,
+         "layer '{}': {} tensor '{}' is {}x{}x{}, the {} params say {}x{}x{}", op.name, what,
+         t.name, t.shape.h, t.shape.w, t.shape.c, ir::op_type_name(op.type), h, w, c);
   }
 }
 
 void expect_dtype(const ir::Op& op, const ir::Tensor& t, kernels::DType d, const char* what) {
   if (t.dtype != d) {
-    fail(ErrorCode::invalid_model, "layer '{}': {} tensor '{}' is {}, the params say {}", op.name, what,
-         t.name, kernels::dtype_name(t.dtype), kernels::dtype_name(d));
+    fail(ErrorCode::invalid_model, "layer '{}': {} tensor '{}' is {}, the params say {}", op.name,
+         what, t.name, kernels::dtype_name(t.dtype), kernels::dtype_name(d));
   }
 }
 
@@ -56,12 +59,13 @@ void check_graph(const ir::Graph& g) {
   for (const ir::Op& op : g.ops) {
     const std::size_t arity = op.type == ir::OpType::add ? 2 : 1;
     if (op.inputs.size() != arity) {
-      fail(ErrorCode::invalid_model, "layer '{}': {} inputs, {} expects {}", op.name, op.inputs.size(),
-           ir::op_type_name(op.type), arity);
+      fail(ErrorCode::invalid_model, "layer '{}': {} inputs, {} expects {}", op.name,
+           op.inputs.size(), ir::op_type_name(op.type), arity);
     }
     for (int id : op.inputs) {
       if (id < 0 || id >= n_tensors || !available[static_cast<std::size_t>(id)]) {
-        fail(ErrorCode::invalid_model, "layer '{}': input tensor {} is not produced before it", op.name, id);
+        fail(ErrorCode::invalid_model, "layer '{}': input tensor {} is not produced before it",
+             op.name, id);
       }
     }
     if (op.output < 0 || op.output >= n_tensors || available[static_cast<std::size_t>(op.output)]) {
@@ -81,7 +85,8 @@ void check_graph(const ir::Graph& g) {
         expect_shape(op, out, p.out_h, p.out_w, p.out_c, "output");
         expect_dtype(op, in, p.in_type, "input");
         expect_dtype(op, out, p.out_type, "output");
-        const std::size_t w = static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group();
+        const std::size_t w =
+            static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group();
         if (op.weights.size() != w) {
           fail(ErrorCode::invalid_model, "layer '{}': {} weights, expected {} (OHWI {}x{}x{}x{})",
                op.name, op.weights.size(), w, p.out_c, p.k_h, p.k_w, p.in_c_per_group());
@@ -106,13 +111,14 @@ void check_graph(const ir::Graph& g) {
         const ir::Tensor& in2 = g.tensor(op.inputs[1]);
         for (const ir::Tensor* t : {&in, &in2, &out}) {
           if (t->shape.h * t->shape.w != p.pixels || t->shape.c != p.c) {
-            fail(ErrorCode::invalid_model, "layer '{}': tensor '{}' is {}x{}x{}, add expects {} pixels x {}",
-                 op.name, t->name, t->shape.h, t->shape.w, t->shape.c, p.pixels, p.c);
+            fail(ErrorCode::invalid_model,
+                 "layer '{}': tensor '{}' is {}x{}x{}, add expects {} pixels x {}", op.name,
+                 t->name, t->shape.h, t->shape.w, t->shape.c, p.pixels, p.c);
           }
         }
         if (!(in.shape == in2.shape) || !(in.shape == out.shape)) {
-          fail(ErrorCode::invalid_model, "layer '{}': add inputs and output must have the same shape",
-               op.name);
+          fail(ErrorCode::invalid_model,
+               "layer '{}': add inputs and output must have the same shape", op.name);
         }
         break;
       }
@@ -121,16 +127,17 @@ void check_graph(const ir::Graph& g) {
         why = kernels::validate_linear(p);
         if (!why.empty()) break;
         if (in.shape.elements() != p.in_features || out.shape.elements() != p.out_features) {
-          fail(ErrorCode::invalid_model, "layer '{}': linear {}->{} on tensors of {} and {} elements",
-               op.name, p.in_features, p.out_features, in.shape.elements(), out.shape.elements());
+          fail(ErrorCode::invalid_model,
+               "layer '{}': linear {}->{} on tensors of {} and {} elements", op.name, p.in_features,
+               p.out_features, in.shape.elements(), out.shape.elements());
         }
         if (op.weights.size() != static_cast<std::size_t>(p.in_features) * p.out_features) {
           fail(ErrorCode::invalid_model, "layer '{}': {} weights, expected {}", op.name,
                op.weights.size(), static_cast<std::size_t>(p.in_features) * p.out_features);
         }
         if (!op.bias.empty() && op.bias.size() != static_cast<std::size_t>(p.out_features)) {
-          fail(ErrorCode::invalid_model, "layer '{}': {} biases, expected {}", op.name, op.bias.size(),
-               p.out_features);
+          fail(ErrorCode::invalid_model, "layer '{}': {} biases, expected {}", op.name,
+               op.bias.size(), p.out_features);
         }
         check_requant(op, p.out_features, p.out_type != kernels::DType::i32);
         break;
@@ -167,11 +174,11 @@ std::vector<Lifetime> tensor_lifetimes(const ir::Graph& g) {
 }
 
 struct MemoryLayout {
-  std::vector<PlannedBuffer> l2;            // activations, resident weights, staging
-  std::vector<int> tensor_buffer;           // tensor id -> index in l2 (-1: unused)
-  std::vector<int> segment_buffer;          // op -> index in l2 (resident or staging), -1: none
-  std::vector<bool> in_l3;                  // op -> segment streamed from L3
-  std::vector<uint64_t> l3_offset;          // op -> offset in L3
+  std::vector<PlannedBuffer> l2;    // activations, resident weights, staging
+  std::vector<int> tensor_buffer;   // tensor id -> index in l2 (-1: unused)
+  std::vector<int> segment_buffer;  // op -> index in l2 (resident or staging), -1: none
+  std::vector<bool> in_l3;          // op -> segment streamed from L3
+  std::vector<uint64_t> l3_offset;  // op -> offset in L3
   uint64_t l2_peak = 0, l3_bytes = 0;
 };
 
@@ -215,8 +222,8 @@ MemoryLayout plan_memory(const ir::Graph& g, const Target& target,
       }
       if (m.l3_bytes > target.l3_bytes) {
         fail(ErrorCode::does_not_fit,
-             "network '{}' does not fit: {} bytes of weights in L3 exceed its {} bytes by {}", g.name,
-             m.l3_bytes, target.l3_bytes, m.l3_bytes - target.l3_bytes);
+             "network '{}' does not fit: {} bytes of weights in L3 exceed its {} bytes by {}",
+             g.name, m.l3_bytes, target.l3_bytes, m.l3_bytes - target.l3_bytes);
       }
       return m;
     }
@@ -228,11 +235,12 @@ MemoryLayout plan_memory(const ir::Graph& g, const Target& target,
       if (largest < 0 || bytes > layouts[static_cast<std::size_t>(largest)].bytes) largest = i;
     }
     if (largest < 0) {
-      fail(ErrorCode::does_not_fit,
-           "network '{}' fits neither L2 nor L2+L3: with every weight in L3 it needs {} bytes of L2 "
-           "({} of activations), {} usable ({} minus {} reserved): {} bytes too many",
-           g.name, m.l2_peak, activations, budget, target.l2_bytes, target.l2_reserved_bytes,
-           m.l2_peak - budget);
+      fail(
+          ErrorCode::does_not_fit,
+          "network '{}' fits neither L2 nor L2+L3: with every weight in L3 it needs {} bytes of L2 "
+          "({} of activations), {} usable ({} minus {} reserved): {} bytes too many",
+          g.name, m.l2_peak, activations, budget, target.l2_bytes, target.l2_reserved_bytes,
+          m.l2_peak - budget);
     }
     in_l3[static_cast<std::size_t>(largest)] = true;
   }
@@ -252,11 +260,14 @@ fb::OpParamsUnion to_union(const ir::OpParams& p) {
 
 fb::DmaTransfer to_fb_transfer(const Transfer& t) {
   return fb::DmaTransfer(static_cast<fb::MemLevel>(t.src_level), t.src_offset,
-                         static_cast<fb::MemLevel>(t.dst_level), t.dst_offset, t.inner_bytes, t.count_1,
-                         t.src_stride_1, t.dst_stride_1, t.count_2, t.src_stride_2, t.dst_stride_2);
+                         static_cast<fb::MemLevel>(t.dst_level), t.dst_offset, t.inner_bytes,
+                         t.count_1, t.src_stride_1, t.dst_stride_1, t.count_2, t.src_stride_2,
+                         t.dst_stride_2);
 }
 
-uint64_t rounded(double cycles) { return static_cast<uint64_t>(cycles + 0.5); }
+uint64_t rounded(double cycles) {
+  return static_cast<uint64_t>(cycles + 0.5);
+}
 
 }  // namespace
 
@@ -304,7 +315,8 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
     const int b = mem.tensor_buffer[t];
     ft->offset = b >= 0 ? static_cast<uint32_t>(mem.l2[static_cast<std::size_t>(b)].offset) : 0;
     ft->first_use = static_cast<int>(t) == g.input ? -1 : life[t].first;
-    const bool is_output = std::find(g.outputs.begin(), g.outputs.end(), static_cast<int>(t)) != g.outputs.end();
+    const bool is_output =
+        std::find(g.outputs.begin(), g.outputs.end(), static_cast<int>(t)) != g.outputs.end();
     ft->last_use = is_output ? n : life[t].last;
     plan->tensors.push_back(std::move(ft));
   }
@@ -338,12 +350,14 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
     const ir::Op& op = g.ops[static_cast<std::size_t>(i)];
     const ParamLayout& l = layouts[static_cast<std::size_t>(i)];
     LayerPlacement placement;
-    for (int id : op.inputs) placement.input_l2_offsets.push_back(plan->tensors[static_cast<std::size_t>(id)]->offset);
+    for (int id : op.inputs)
+      placement.input_l2_offsets.push_back(plan->tensors[static_cast<std::size_t>(id)]->offset);
     placement.output_l2_offset = plan->tensors[static_cast<std::size_t>(op.output)]->offset;
     auto node = std::make_unique<fb::NodeT>();
     double l3 = 0;
     if (l.bytes > 0) {
-      const PlannedBuffer& buf = mem.l2[static_cast<std::size_t>(mem.segment_buffer[static_cast<std::size_t>(i)])];
+      const PlannedBuffer& buf =
+          mem.l2[static_cast<std::size_t>(mem.segment_buffer[static_cast<std::size_t>(i)])];
       placement.params_l2_offset = static_cast<uint32_t>(buf.offset);
       auto seg = std::make_unique<fb::ParamSegmentT>();
       seg->blob_offset = static_cast<uint32_t>(blob_offset[static_cast<std::size_t>(i)]);
@@ -354,11 +368,21 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
       seg->bias_offset = l.bias_offset, seg->bias_bytes = l.bias_bytes;
       const bool streamed = mem.in_l3[static_cast<std::size_t>(i)];
       seg->level = streamed ? fb::MemLevel::l3 : fb::MemLevel::l2;
-      seg->level_offset = static_cast<uint32_t>(streamed ? mem.l3_offset[static_cast<std::size_t>(i)] : buf.offset);
+      seg->level_offset =
+          static_cast<uint32_t>(streamed ? mem.l3_offset[static_cast<std::size_t>(i)] : buf.offset);
       seg->exec_l2_offset = static_cast<uint32_t>(buf.offset);
       if (streamed) {
-        const Transfer t{MemLevel::l3, seg->level_offset, MemLevel::l2, seg->exec_l2_offset, l.bytes,
-                         1, 0, 0, 1, 0, 0};
+        const Transfer t{MemLevel::l3,
+                         seg->level_offset,
+                         MemLevel::l2,
+                         seg->exec_l2_offset,
+                         l.bytes,
+                         1,
+                         0,
+                         0,
+                         1,
+                         0,
+                         0};
         node->l3_prefetch.push_back(to_fb_transfer(t));
         l3 = transfer_cycles(target.l3_l2, t);
       }
@@ -465,7 +489,8 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
       PlannedBuffer whole = b;
       whole.name = g.ops[static_cast<std::size_t>(i)].name + ".params";
       whole.first_use = 0, whole.last_use = n - 1;
-      add_region(whole, fb::RegionKind::weights, fb::MemLevel::l3, mem.l3_offset[static_cast<std::size_t>(i)]);
+      add_region(whole, fb::RegionKind::weights, fb::MemLevel::l3,
+                 mem.l3_offset[static_cast<std::size_t>(i)]);
     } else {
       add_region(b, fb::RegionKind::weights, fb::MemLevel::l2, b.offset);
     }
@@ -478,8 +503,8 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
 }
 
 void write_plan_file(const std::filesystem::path& path, const std::vector<uint8_t>& bytes) {
-  write_file_atomic(path, std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()),
-                                                     bytes.size()));
+  write_file_atomic(path, std::span<const std::byte>(
+                              reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace wren::backend

@@ -14,8 +14,8 @@ using kernels::KernelId;
 // `channels` output channels of groups of `per_group` channels each, inner
 // dimension `k` bytes per group. The 4x2 blocks stay inside a group, and the
 // im2col builds one column per group the core touches.
-double conv_core_cycles(const KernelCost& c, long long pixels, long long channels, long long per_group,
-                        long long k, bool im2col, bool with_acc_in) {
+double conv_core_cycles(const KernelCost& c, long long pixels, long long channels,
+                        long long per_group, long long k, bool im2col, bool with_acc_in) {
   if (pixels <= 0 || channels <= 0) return 0;
   const long long groups_touched = (channels + per_group - 1) / per_group;
   const long long in_group = std::min(channels, per_group);
@@ -28,7 +28,8 @@ double conv_core_cycles(const KernelCost& c, long long pixels, long long channel
   double cycles = 0;
   if (im2col) {
     cycles += static_cast<double>(pixels) *
-              (static_cast<double>(k * groups_touched) * c.im2col_cycles_per_byte + c.im2col_pixel_cycles);
+              (static_cast<double>(k * groups_touched) * c.im2col_cycles_per_byte +
+               c.im2col_pixel_cycles);
   } else {
     cycles += static_cast<double>(pixels) * c.pointwise_pixel_cycles;
   }
@@ -52,7 +53,9 @@ double conv_core_cycles(const KernelCost& c, long long pixels, long long channel
   return cycles;
 }
 
-double team_overhead(const KernelCost& c) { return c.fork_cycles + c.barrier_cycles; }
+double team_overhead(const KernelCost& c) {
+  return c.fork_cycles + c.barrier_cycles;
+}
 
 }  // namespace
 
@@ -73,8 +76,9 @@ double conv2d_cycles(const Target& target, KernelId kernel, const kernels::Conv2
     case KernelId::conv2d_im2col_ho:
       for (int core = 0; core < cores; ++core) {
         const kernels::Range rows = kernels::split_range(p.out_h, core, cores);
-        slowest = std::max(slowest, conv_core_cycles(c, static_cast<long long>(rows.size()) * p.out_w,
-                                                     p.out_c, per_group, k, true, with_acc_in));
+        slowest =
+            std::max(slowest, conv_core_cycles(c, static_cast<long long>(rows.size()) * p.out_w,
+                                               p.out_c, per_group, k, true, with_acc_in));
       }
       break;
     case KernelId::conv2d_im2col_co:
@@ -87,17 +91,18 @@ double conv2d_cycles(const Target& target, KernelId kernel, const kernels::Conv2
     case KernelId::conv2d_pointwise_howo:
       for (int core = 0; core < cores; ++core) {
         const kernels::Range px = kernels::split_range(p.out_h * p.out_w, core, cores);
-        slowest = std::max(slowest, conv_core_cycles(c, px.size(), p.out_c, per_group, k, false, with_acc_in));
+        slowest = std::max(
+            slowest, conv_core_cycles(c, px.size(), p.out_c, per_group, k, false, with_acc_in));
       }
       break;
     case KernelId::conv2d_depthwise_co:
       for (int core = 0; core < cores; ++core) {
         const kernels::Range ch = kernels::split_range(p.out_c, core, cores);
         const double outputs = static_cast<double>(p.out_h) * p.out_w * ch.size();
-        slowest = std::max(slowest, outputs * (static_cast<double>(p.k_h) * p.k_w *
-                                                   c.depthwise_cycles_per_mac +
-                                               c.depthwise_output_cycles +
-                                               (with_acc_in ? c.psum_cycles_per_output : 0)));
+        slowest = std::max(
+            slowest,
+            outputs * (static_cast<double>(p.k_h) * p.k_w * c.depthwise_cycles_per_mac +
+                       c.depthwise_output_cycles + (with_acc_in ? c.psum_cycles_per_output : 0)));
       }
       break;
     default:
@@ -113,9 +118,9 @@ double pool_cycles(const Target& target, const kernels::Pool2dParams& p) {
   for (int core = 0; core < target.cores; ++core) {
     const kernels::Range rows = kernels::split_range(p.out_h, core, target.cores);
     const double outputs = static_cast<double>(rows.size()) * p.out_w * p.c;
-    slowest = std::max(slowest, outputs * (static_cast<double>(p.k_h) * p.k_w *
-                                               c.pool_cycles_per_window_element +
-                                           c.pool_output_cycles));
+    slowest = std::max(
+        slowest, outputs * (static_cast<double>(p.k_h) * p.k_w * c.pool_cycles_per_window_element +
+                            c.pool_output_cycles));
   }
   return slowest + team_overhead(c);
 }
@@ -136,8 +141,8 @@ double linear_cycles(const Target& target, const kernels::LinearParams& p) {
   double slowest = 0;
   for (int core = 0; core < target.cores; ++core) {
     const kernels::Range outs = kernels::split_range(p.out_features, core, target.cores);
-    slowest = std::max(slowest,
-                       outs.size() * (steps * c.linear_step_cycles + c.linear_output_cycles));
+    slowest =
+        std::max(slowest, outs.size() * (steps * c.linear_step_cycles + c.linear_output_cycles));
   }
   return slowest + team_overhead(c);
 }
@@ -159,7 +164,8 @@ double serial_cycles(std::span<const TileTime> tiles) {
   return total;
 }
 
-double network_cycles(std::span<const double> node_cycles, std::span<const double> l3_prefetch_cycles) {
+double network_cycles(std::span<const double> node_cycles,
+                      std::span<const double> l3_prefetch_cycles) {
   WREN_ASSERT(node_cycles.size() == l3_prefetch_cycles.size());
   if (node_cycles.empty()) return 0;
   double total = l3_prefetch_cycles[0];

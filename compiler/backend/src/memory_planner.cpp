@@ -1,9 +1,9 @@
 #include "wren/backend/memory_planner.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <numeric>
-
-#include <fmt/format.h>
 
 #include "wren/base/error.h"
 
@@ -30,7 +30,8 @@ void place_in_order(std::vector<PlannedBuffer>& out, const std::vector<std::size
   for (std::size_t i : order) {
     busy.clear();
     for (std::size_t j : placed) {
-      if (lifetimes_overlap(out[i], out[j])) busy.emplace_back(out[j].offset, out[j].offset + out[j].bytes);
+      if (lifetimes_overlap(out[i], out[j]))
+        busy.emplace_back(out[j].offset, out[j].offset + out[j].bytes);
     }
     std::sort(busy.begin(), busy.end());
     uint64_t best_offset = 0;
@@ -60,8 +61,9 @@ std::vector<PlannedBuffer> MemoryPlanner::plan() const {
   const auto by = [&](auto key) {
     std::vector<std::size_t> order(buffers_.size());
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return key(buffers_[a]) > key(buffers_[b]); });
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return key(buffers_[a]) > key(buffers_[b]);
+    });
     return order;
   };
   const std::vector<std::vector<std::size_t>> orders{
@@ -69,7 +71,9 @@ std::vector<PlannedBuffer> MemoryPlanner::plan() const {
       by([](const PlannedBuffer& b) {
         return static_cast<double>(b.last_use - b.first_use) * 1e12 + static_cast<double>(b.bytes);
       }),
-      by([](const PlannedBuffer& b) { return -static_cast<double>(b.first_use) * 1e12 + static_cast<double>(b.bytes); }),
+      by([](const PlannedBuffer& b) {
+        return -static_cast<double>(b.first_use) * 1e12 + static_cast<double>(b.bytes);
+      }),
   };
   std::vector<PlannedBuffer> best;
   for (const auto& order : orders) {
@@ -105,14 +109,16 @@ std::string check_no_overlap(const std::vector<PlannedBuffer>& buffers) {
 std::string format_memory_map(const std::vector<PlannedBuffer>& buffers, int nodes) {
   std::vector<std::size_t> order(buffers.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return buffers[a].offset < buffers[b].offset; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return buffers[a].offset < buffers[b].offset;
+  });
   std::string text = fmt::format("{:>10} {:>10}  {:<9}  {:<{}}  {}\n", "offset", "bytes", "nodes",
                                  "lifetime", std::max(nodes, 8), "name");
   for (std::size_t i : order) {
     const PlannedBuffer& b = buffers[i];
     std::string bar(static_cast<std::size_t>(std::max(nodes, 8)), '.');
-    for (int n = std::max(0, b.first_use); n <= b.last_use && n < static_cast<int>(bar.size()); ++n) {
+    for (int n = std::max(0, b.first_use); n <= b.last_use && n < static_cast<int>(bar.size());
+         ++n) {
       bar[static_cast<std::size_t>(n)] = '#';
     }
     text += fmt::format("{:>10} {:>10}  {:>3}..{:<4}  {}  {}\n", b.offset, b.bytes, b.first_use,

@@ -1,9 +1,9 @@
 #include "wren/backend/report.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <map>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -53,10 +53,12 @@ Report make_report(const fb::Plan& plan) {
       LayerReport l;
       l.name = node->name() ? node->name()->str() : "";
       l.op = fb::EnumNameOpType(node->op());
-      l.kernel = kernels::is_valid_kernel_id(node->kernel())
-                     ? std::string(kernels::kernel_name(static_cast<kernels::KernelId>(node->kernel())))
-                     : "invalid";
-      if (node->inputs() && node->inputs()->size() > 0) l.in_shape = shape_text(tensor(node->inputs()->Get(0)));
+      l.kernel =
+          kernels::is_valid_kernel_id(node->kernel())
+              ? std::string(kernels::kernel_name(static_cast<kernels::KernelId>(node->kernel())))
+              : "invalid";
+      if (node->inputs() && node->inputs()->size() > 0)
+        l.in_shape = shape_text(tensor(node->inputs()->Get(0)));
       l.out_shape = shape_text(tensor(node->output()));
       l.macs = node->macs();
       l.tiles = node->tiles() ? node->tiles()->size() : 0;
@@ -105,25 +107,27 @@ Report make_report(const fb::Plan& plan) {
 
 std::string format_report_table(const Report& r) {
   std::string s = fmt::format("plan of '{}' for target '{}'\n", r.model, r.target);
-  s += fmt::format("{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
-                   "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6}\n",
-                   "#", "layer", "op", "kernel", "in", "out", "MACs", "tiles", "tile r×c×o/i", "L1 B",
-                   "L2→L1 B", "L1→L2 B", "L3→L2 B", "compute", "dma", "l3", "cycles", "bound", "MAC/c");
+  s += fmt::format(
+      "{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
+      "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6}\n",
+      "#", "layer", "op", "kernel", "in", "out", "MACs", "tiles", "tile r×c×o/i", "L1 B", "L2→L1 B",
+      "L1→L2 B", "L3→L2 B", "compute", "dma", "l3", "cycles", "bound", "MAC/c");
   int i = 0;
   for (const LayerReport& l : r.layers) {
-    s += fmt::format("{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
-                     "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6.2f}\n",
-                     i++, l.name.substr(0, 18), l.op, l.kernel, l.in_shape, l.out_shape, l.macs, l.tiles,
-                     l.tile_shape, l.l1_bytes, l.dma_l2_to_l1_bytes, l.dma_l1_to_l2_bytes,
-                     l.dma_l3_to_l2_bytes, l.compute_cycles, l.dma_cycles, l.l3_cycles, l.cycles, l.bound,
-                     l.mac_per_cycle);
+    s += fmt::format(
+        "{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
+        "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6.2f}\n",
+        i++, l.name.substr(0, 18), l.op, l.kernel, l.in_shape, l.out_shape, l.macs, l.tiles,
+        l.tile_shape, l.l1_bytes, l.dma_l2_to_l1_bytes, l.dma_l1_to_l2_bytes, l.dma_l3_to_l2_bytes,
+        l.compute_cycles, l.dma_cycles, l.l3_cycles, l.cycles, l.bound, l.mac_per_cycle);
   }
   const ReportTotals& t = r.total;
   s += fmt::format(
-      "total: {} cycles, {} MACs, {:.2f} MAC/cycle, {:.3f} ms, {:.1f} frame/s at {:.0f} MHz\n", t.cycles,
-      t.macs, t.mac_per_cycle, t.latency_ms, t.fps, t.cluster_hz / 1e6);
+      "total: {} cycles, {} MACs, {:.2f} MAC/cycle, {:.3f} ms, {:.1f} frame/s at {:.0f} MHz\n",
+      t.cycles, t.macs, t.mac_per_cycle, t.latency_ms, t.fps, t.cluster_hz / 1e6);
   s += fmt::format(
-      "memory: L1 peak {} B, L2 peak {} B, L3 {} B, weights {} B; DMA L2→L1 {} B, L1→L2 {} B, L3→L2 {} B; "
+      "memory: L1 peak {} B, L2 peak {} B, L3 {} B, weights {} B; DMA L2→L1 {} B, L1→L2 {} B, "
+      "L3→L2 {} B; "
       "{} tiles\n",
       t.l1_peak_bytes, t.l2_peak_bytes, t.l3_bytes, t.weight_bytes, t.dma_l2_to_l1_bytes,
       t.dma_l1_to_l2_bytes, t.dma_l3_to_l2_bytes, t.tiles);
@@ -181,15 +185,16 @@ std::string format_report_csv(const Report& r) {
       "dma_l1_to_l2_bytes,dma_l3_to_l2_bytes,compute_cycles,dma_cycles,l3_cycles,cycles,bound,"
       "mac_per_cycle\n";
   for (const LayerReport& l : r.layers) {
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4f}\n", l.name, l.op, l.kernel,
-                     l.in_shape, l.out_shape, l.macs, l.tiles, l.tile_shape, l.l1_bytes,
-                     l.dma_l2_to_l1_bytes, l.dma_l1_to_l2_bytes, l.dma_l3_to_l2_bytes, l.compute_cycles,
-                     l.dma_cycles, l.l3_cycles, l.cycles, l.bound, l.mac_per_cycle);
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4f}\n", l.name, l.op,
+                     l.kernel, l.in_shape, l.out_shape, l.macs, l.tiles, l.tile_shape, l.l1_bytes,
+                     l.dma_l2_to_l1_bytes, l.dma_l1_to_l2_bytes, l.dma_l3_to_l2_bytes,
+                     l.compute_cycles, l.dma_cycles, l.l3_cycles, l.cycles, l.bound,
+                     l.mac_per_cycle);
   }
   const ReportTotals& t = r.total;
-  s += fmt::format("total,,,,,{},{},,{},{},{},{},{},{},,{},,{:.4f}\n", t.macs, t.tiles, t.l1_peak_bytes,
-                   t.dma_l2_to_l1_bytes, t.dma_l1_to_l2_bytes, t.dma_l3_to_l2_bytes, t.compute_cycles,
-                   t.dma_cycles, t.cycles, t.mac_per_cycle);
+  s += fmt::format("total,,,,,{},{},,{},{},{},{},{},{},,{},,{:.4f}\n", t.macs, t.tiles,
+                   t.l1_peak_bytes, t.dma_l2_to_l1_bytes, t.dma_l1_to_l2_bytes,
+                   t.dma_l3_to_l2_bytes, t.compute_cycles, t.dma_cycles, t.cycles, t.mac_per_cycle);
   return s;
 }
 
@@ -206,9 +211,10 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
   const auto text = [&](const std::string& s, int x, int y, double scale, const cv::Scalar& c) {
     cv::putText(img, s, {x, y}, font, scale, c, 1, cv::LINE_AA);
   };
-  text(fmt::format("{} on {}: {} cycles, {:.2f} MAC/cycle, {:.2f} ms, {:.1f} frame/s", r.model, r.target,
-                   r.total.cycles, r.total.mac_per_cycle, r.total.latency_ms, r.total.fps),
-       left, 25, 0.6, black);
+  text(
+      fmt::format("{} on {}: {} cycles, {:.2f} MAC/cycle, {:.2f} ms, {:.1f} frame/s", r.model,
+                  r.target, r.total.cycles, r.total.mac_per_cycle, r.total.latency_ms, r.total.fps),
+      left, 25, 0.6, black);
 
   // Per-layer bars: compute, DMA (L2<->L1), L3 prefetch.
   uint64_t max_cycles = 1;
@@ -221,23 +227,27 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
   for (int k = 0; k <= 4; ++k) {
     const int y = base_y - bars_h * k / 4;
     cv::line(img, {left - 4, y}, {left, y}, black);
-    text(fmt::format("{:.0f}k", static_cast<double>(max_cycles) * k / 4 / 1e3), 5, y + 4, 0.4, black);
+    text(fmt::format("{:.0f}k", static_cast<double>(max_cycles) * k / 4 / 1e3), 5, y + 4, 0.4,
+         black);
     cv::line(img, {left, y}, {width - right, y}, cv::Scalar(235, 235, 235));
   }
   text("cycles per layer", left + 5, bars_top - 8, 0.45, black);
   const int legend_x = width - right - 330;
   cv::rectangle(img, {legend_x, bars_top - 20}, {legend_x + 12, bars_top - 8}, blue, cv::FILLED);
   text("compute", legend_x + 16, bars_top - 9, 0.4, black);
-  cv::rectangle(img, {legend_x + 90, bars_top - 20}, {legend_x + 102, bars_top - 8}, orange, cv::FILLED);
+  cv::rectangle(img, {legend_x + 90, bars_top - 20}, {legend_x + 102, bars_top - 8}, orange,
+                cv::FILLED);
   text("DMA L2<->L1", legend_x + 106, bars_top - 9, 0.4, black);
-  cv::rectangle(img, {legend_x + 210, bars_top - 20}, {legend_x + 222, bars_top - 8}, red, cv::FILLED);
+  cv::rectangle(img, {legend_x + 210, bars_top - 20}, {legend_x + 222, bars_top - 8}, red,
+                cv::FILLED);
   text("L3->L2", legend_x + 226, bars_top - 9, 0.4, black);
   for (int i = 0; i < n; ++i) {
     const LayerReport& l = r.layers[static_cast<std::size_t>(i)];
     const int x0 = left + i * slot_w + slot_w / 8;
     const int bw = std::max(4, slot_w * 3 / 4 / 3);
     const auto bar = [&](int k, uint64_t v, const cv::Scalar& c) {
-      const int h = static_cast<int>(static_cast<double>(v) / static_cast<double>(max_cycles) * bars_h);
+      const int h =
+          static_cast<int>(static_cast<double>(v) / static_cast<double>(max_cycles) * bars_h);
       cv::rectangle(img, {x0 + k * bw, base_y - h}, {x0 + (k + 1) * bw - 1, base_y}, c, cv::FILLED);
     };
     bar(0, l.compute_cycles, blue);
@@ -252,8 +262,9 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
   // L2 memory map: x = node index, y = offset.
   const uint64_t peak = std::max<uint64_t>(plan.l2_peak_bytes(), 1);
   const int map_bottom = map_top + map_h;
-  text(fmt::format("L2 memory map (peak {} B of {} B usable); x: layer, y: offset", plan.l2_peak_bytes(),
-                   plan.target() ? plan.target()->l2_bytes() - plan.target()->l2_reserved_bytes() : 0),
+  text(fmt::format(
+           "L2 memory map (peak {} B of {} B usable); x: layer, y: offset", plan.l2_peak_bytes(),
+           plan.target() ? plan.target()->l2_bytes() - plan.target()->l2_reserved_bytes() : 0),
        left + 5, map_top - 12, 0.45, black);
   cv::rectangle(img, {left, map_top}, {width - right, map_bottom}, grey);
   for (int k = 0; k <= 4; ++k) {
@@ -281,35 +292,40 @@ void write_report_plot(const fb::Plan& plan, const Report& r, const std::filesys
       const int last = std::min(n - 1, m->last_use());
       const int x0 = left + first * slot_w + 1, x1 = left + (last + 1) * slot_w - 1;
       const int y1 = map_bottom - static_cast<int>(static_cast<double>(m->offset()) / peak * map_h);
-      const int y0 =
-          map_bottom - static_cast<int>(static_cast<double>(m->offset() + m->bytes()) / peak * map_h);
+      const int y0 = map_bottom -
+                     static_cast<int>(static_cast<double>(m->offset() + m->bytes()) / peak * map_h);
       const cv::Scalar fill = m->kind() == fb::RegionKind::activation ? cv::Scalar(230, 200, 150)
-                              : m->kind() == fb::RegionKind::weights ? cv::Scalar(150, 220, 150)
+                              : m->kind() == fb::RegionKind::weights  ? cv::Scalar(150, 220, 150)
                                                                       : cv::Scalar(150, 170, 240);
       cv::rectangle(img, {x0, y0}, {x1, y1}, fill, cv::FILLED);
       cv::rectangle(img, {x0, y0}, {x1, y1}, grey);
       if (y1 - y0 >= 12 && m->name()) {
         std::string label = m->name()->str();
-        if (m->kind() == fb::RegionKind::activation && producer.count(label)) label = producer[label];
+        if (m->kind() == fb::RegionKind::activation && producer.count(label))
+          label = producer[label];
         label = fmt::format("{} {}K", label, (m->bytes() + 1023) / 1024);
-        text(label.substr(0, static_cast<std::size_t>(std::max(4, (x1 - x0) / 7))), x0 + 3, (y0 + y1) / 2 + 4,
-             0.34, black);
+        text(label.substr(0, static_cast<std::size_t>(std::max(4, (x1 - x0) / 7))), x0 + 3,
+             (y0 + y1) / 2 + 4, 0.34, black);
       }
     }
   }
-  for (int i = 0; i < n; ++i) text(fmt::format("{}", i), left + i * slot_w + slot_w / 2 - 4, map_bottom + 16, 0.4, black);
+  for (int i = 0; i < n; ++i)
+    text(fmt::format("{}", i), left + i * slot_w + slot_w / 2 - 4, map_bottom + 16, 0.4, black);
   const int ly = map_bottom + 40;
   cv::rectangle(img, {left, ly - 10}, {left + 12, ly + 2}, cv::Scalar(230, 200, 150), cv::FILLED);
   text("activation", left + 16, ly, 0.4, black);
-  cv::rectangle(img, {left + 110, ly - 10}, {left + 122, ly + 2}, cv::Scalar(150, 220, 150), cv::FILLED);
+  cv::rectangle(img, {left + 110, ly - 10}, {left + 122, ly + 2}, cv::Scalar(150, 220, 150),
+                cv::FILLED);
   text("weights (resident)", left + 126, ly, 0.4, black);
-  cv::rectangle(img, {left + 280, ly - 10}, {left + 292, ly + 2}, cv::Scalar(150, 170, 240), cv::FILLED);
+  cv::rectangle(img, {left + 280, ly - 10}, {left + 292, ly + 2}, cv::Scalar(150, 170, 240),
+                cv::FILLED);
   text("weights staged from L3", left + 296, ly, 0.4, black);
 
   std::vector<uchar> encoded;
-  if (!cv::imencode(".png", img, encoded)) fail(ErrorCode::io, "{}: PNG encoding failed", png.string());
-  write_file_atomic(png, std::span<const std::byte>(reinterpret_cast<const std::byte*>(encoded.data()),
-                                                    encoded.size()));
+  if (!cv::imencode(".png", img, encoded))
+    fail(ErrorCode::io, "{}: PNG encoding failed", png.string());
+  write_file_atomic(png, std::span<const std::byte>(
+                             reinterpret_cast<const std::byte*>(encoded.data()), encoded.size()));
 }
 
 }  // namespace wren::backend

@@ -1,9 +1,9 @@
 #include "wren/backend/target.h"
 
+#include <toml++/toml.h>
+
 #include <fstream>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "wren/base/error.h"
 
@@ -35,8 +35,8 @@ class Reader {
   uint32_t bytes(std::string_view key) const {
     const double v = positive(key);
     if (v != static_cast<double>(static_cast<uint64_t>(v)) || v > 4294967295.0) {
-      fail(ErrorCode::invalid_config, "{}: key '{}' = {} must be a whole number of bytes below 2^32",
-           source_, key, v);
+      fail(ErrorCode::invalid_config,
+           "{}: key '{}' = {} must be a whole number of bytes below 2^32", source_, key, v);
     }
     return static_cast<uint32_t>(v);
   }
@@ -131,13 +131,15 @@ Target parse_target(const std::string& toml_text, const std::string& source) {
          source, t.l1_budget_bytes, stacks, t.l1_bytes);
   }
   if (t.l2_reserved_bytes >= t.l2_bytes) {
-    fail(ErrorCode::invalid_config, "{}: key 'l2.reserved_bytes' = {} must be below l2.size_bytes = {}",
-         source, t.l2_reserved_bytes, t.l2_bytes);
+    fail(ErrorCode::invalid_config,
+         "{}: key 'l2.reserved_bytes' = {} must be below l2.size_bytes = {}", source,
+         t.l2_reserved_bytes, t.l2_bytes);
   }
   for (const auto& [key, value] : {std::pair{"l1.alignment_bytes", t.l1_alignment_bytes},
-                                    std::pair{"l2.alignment_bytes", t.l2_alignment_bytes}}) {
+                                   std::pair{"l2.alignment_bytes", t.l2_alignment_bytes}}) {
     if ((value & (value - 1)) != 0) {
-      fail(ErrorCode::invalid_config, "{}: key '{}' = {} must be a power of two", source, key, value);
+      fail(ErrorCode::invalid_config, "{}: key '{}' = {} must be a power of two", source, key,
+           value);
     }
   }
   return t;

@@ -16,7 +16,9 @@ using kernels::KernelId;
 
 constexpr int kMaxTilesPerLayer = 4096;
 
-uint64_t align_up(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
+uint64_t align_up(uint64_t v, uint64_t a) {
+  return (v + a - 1) / a * a;
+}
 
 struct Span1 {
   int begin = 0, size = 0;
@@ -69,8 +71,8 @@ Transfer make_transfer(MemLevel src_level, uint64_t src, MemLevel dst_level, uin
     WREN_ASSERT(v <= std::numeric_limits<uint32_t>::max());
     return static_cast<uint32_t>(v);
   };
-  return Transfer{src_level, u32(src), dst_level, u32(dst), u32(inner), u32(c1), u32(ss1),
-                  u32(ds1),  u32(c2),  u32(ss2),  u32(ds2)};
+  return Transfer{src_level, u32(src), dst_level, u32(dst), u32(inner), u32(c1),
+                  u32(ss1),  u32(ds1), u32(c2),   u32(ss2), u32(ds2)};
 }
 
 // A dense [rows][cols][chs] region of an HWC tensor [h][w][c] at `base`.
@@ -128,7 +130,10 @@ struct Choice {
 class LayerTiler {
  public:
   LayerTiler(const ir::Graph& g, int index, const Target& t, const LayerPlacement& pl)
-      : graph_(g), op_(g.ops.at(static_cast<std::size_t>(index))), target_(t), placement_(pl),
+      : graph_(g),
+        op_(g.ops.at(static_cast<std::size_t>(index))),
+        target_(t),
+        placement_(pl),
         layout_(param_layout(op_)) {
     out_ = &g.tensor(op_.output);
     in_ = &g.tensor(op_.inputs.at(0));
@@ -162,7 +167,8 @@ std::vector<Choice> LayerTiler::candidates() {
   // tiles (narrower tiles multiply halos and DMA rows), then the same with
   // single buffers (no transfer/compute overlap) when nothing else fits.
   for (const auto& [double_buffer, split_cols] :
-       {std::pair{true, false}, std::pair{true, true}, std::pair{false, false}, std::pair{false, true}}) {
+       {std::pair{true, false}, std::pair{true, true}, std::pair{false, false},
+        std::pair{false, true}}) {
     if (split_cols && op_.type == ir::OpType::linear) continue;
     switch (op_.type) {
       case ir::OpType::conv2d: {
@@ -182,7 +188,8 @@ std::vector<Choice> LayerTiler::candidates() {
       }
       case ir::OpType::maxpool:
       case ir::OpType::avgpool: {
-        const KernelId k = op_.type == ir::OpType::maxpool ? KernelId::maxpool_ho : KernelId::avgpool_ho;
+        const KernelId k =
+            op_.type == ir::OpType::maxpool ? KernelId::maxpool_ho : KernelId::avgpool_ho;
         for (int r : rows_list())
           for (int c : cols_list(split_cols))
             for (int ch : distinct_tile_sizes(op_.pool().c, 4))
@@ -297,8 +304,7 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
   // Loads per kind in tile order (oc, row, col, ic): decides one or two slots.
   const std::size_t n_spatial = row_t.size() * col_t.size();
   const std::size_t input_loads =
-      input_follows_oc ? oc_t.size() * n_spatial
-                       : (n_spatial * ic_t.size() == 1 ? 1 : n_tiles);
+      input_follows_oc ? oc_t.size() * n_spatial : (n_spatial * ic_t.size() == 1 ? 1 : n_tiles);
   const std::size_t weight_loads = ic_t.size() == 1 ? oc_t.size() : n_tiles;
   const std::size_t rq_loads = oc_t.size();
   const std::size_t out_tiles = oc_t.size() * n_spatial;
@@ -388,7 +394,8 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
           const uint64_t this_in_bytes =
               static_cast<uint64_t>(tile.in_rows) * tile.in_cols * ich * in_elem;
           tile.buffers.push_back({BufferKind::input, in_at[in_slot],
-                                  static_cast<uint32_t>(this_in_bytes), static_cast<uint8_t>(in_slot), 0});
+                                  static_cast<uint32_t>(this_in_bytes),
+                                  static_cast<uint8_t>(in_slot), 0});
           if (is_add) {
             tile.buffers.push_back({BufferKind::input2, in2_at[in_slot],
                                     static_cast<uint32_t>(this_in_bytes),
@@ -398,8 +405,8 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
           // Weights.
           if (w_bytes) {
             uint64_t tw = 0;
-            const std::array<long long, 4> wk{static_cast<long long>(oi), static_cast<long long>(ii),
-                                              0, 0};
+            const std::array<long long, 4> wk{static_cast<long long>(oi),
+                                              static_cast<long long>(ii), 0, 0};
             const bool load = wk != w_key;
             if (load) {
               w_key = wk;
@@ -409,13 +416,14 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
             Transfer t;
             if (is_linear) {
               tw = static_cast<uint64_t>(oc.size) * in_channels;
-              t = l2_to_l1_flat(wbase + static_cast<uint64_t>(oc.begin) * in_channels, w_at[w_slot], tw);
+              t = l2_to_l1_flat(wbase + static_cast<uint64_t>(oc.begin) * in_channels, w_at[w_slot],
+                                tw);
             } else if (dense_conv) {
               const uint64_t cin = static_cast<uint64_t>(in_channels);
               tw = static_cast<uint64_t>(oc.size) * k_area * ic.size;
-              t = make_transfer(MemLevel::l2, wbase + oc.begin * k_area * cin + ic.begin, MemLevel::l1,
-                                w_at[w_slot], ic.size, k_area, cin, ic.size, oc.size, k_area * cin,
-                                static_cast<uint64_t>(k_area) * ic.size);
+              t = make_transfer(MemLevel::l2, wbase + oc.begin * k_area * cin + ic.begin,
+                                MemLevel::l1, w_at[w_slot], ic.size, k_area, cin, ic.size, oc.size,
+                                k_area * cin, static_cast<uint64_t>(k_area) * ic.size);
             } else if (depthwise) {
               tw = static_cast<uint64_t>(oc.size) * k_area;
               t = l2_to_l1_flat(wbase + static_cast<uint64_t>(oc.begin) * k_area, w_at[w_slot], tw);
@@ -438,13 +446,13 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
             const uint64_t n = rq_ch == 1 ? 1 : oc.size;
             const uint64_t first = rq_ch == 1 ? 0 : oc.begin;
             if (new_oc) {
-              tile.dma_in.push_back(make_transfer(MemLevel::l2, seg + layout_.mul_offset + first * 8,
-                                                  MemLevel::l1, rq_at[rq_slot], n * 8, 2,
-                                                  layout_.add_offset - layout_.mul_offset, n * 8, 1,
-                                                  0, 0));
+              tile.dma_in.push_back(make_transfer(
+                  MemLevel::l2, seg + layout_.mul_offset + first * 8, MemLevel::l1, rq_at[rq_slot],
+                  n * 8, 2, layout_.add_offset - layout_.mul_offset, n * 8, 1, 0, 0));
             }
             tile.buffers.push_back({BufferKind::requant, rq_at[rq_slot],
-                                    static_cast<uint32_t>(n * 16), static_cast<uint8_t>(rq_slot), 0});
+                                    static_cast<uint32_t>(n * 16), static_cast<uint8_t>(rq_slot),
+                                    0});
           }
           if (bias_bytes) {
             if (new_oc) {
@@ -452,7 +460,8 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
                                                   b_at[rq_slot], oc.size * 4ull));
             }
             tile.buffers.push_back({BufferKind::bias, b_at[rq_slot],
-                                    static_cast<uint32_t>(oc.size * 4), static_cast<uint8_t>(rq_slot), 0});
+                                    static_cast<uint32_t>(oc.size * 4),
+                                    static_cast<uint8_t>(rq_slot), 0});
           }
 
           // Output / partial sums.
@@ -464,16 +473,16 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
                                     static_cast<uint32_t>(tile_pixels * oc.size * out_elem),
                                     static_cast<uint8_t>(out_slot), 0});
             if (is_linear) {
-              tile.dma_out.push_back(make_transfer(MemLevel::l1, out_at[out_slot], MemLevel::l2,
-                                                   placement_.output_l2_offset +
-                                                       static_cast<uint64_t>(oc.begin) * out_elem,
-                                                   static_cast<uint64_t>(oc.size) * out_elem, 1, 0,
-                                                   0, 1, 0, 0));
+              tile.dma_out.push_back(make_transfer(
+                  MemLevel::l1, out_at[out_slot], MemLevel::l2,
+                  placement_.output_l2_offset + static_cast<uint64_t>(oc.begin) * out_elem,
+                  static_cast<uint64_t>(oc.size) * out_elem, 1, 0, 0, 1, 0, 0));
             } else {
-              tile.dma_out.push_back(l1_to_l2(out_at[out_slot], placement_.output_l2_offset,
-                                              out_->shape.w, out_->shape.c, out_elem,
-                                              {tile.out_row_begin, tile.out_rows, tile.out_col_begin,
-                                               tile.out_cols, oc.begin, oc.size}));
+              tile.dma_out.push_back(
+                  l1_to_l2(out_at[out_slot], placement_.output_l2_offset, out_->shape.w,
+                           out_->shape.c, out_elem,
+                           {tile.out_row_begin, tile.out_rows, tile.out_col_begin, tile.out_cols,
+                            oc.begin, oc.size}));
             }
           } else {
             tile.slot = 0;

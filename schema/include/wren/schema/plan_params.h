@@ -10,8 +10,12 @@
 
 namespace wren::plan_params {
 
-inline kernels::DType to_kernel(fb::DType t) { return static_cast<kernels::DType>(t); }
-inline fb::DType to_fb(kernels::DType t) { return static_cast<fb::DType>(t); }
+inline kernels::DType to_kernel(fb::DType t) {
+  return static_cast<kernels::DType>(t);
+}
+inline fb::DType to_fb(kernels::DType t) {
+  return static_cast<fb::DType>(t);
+}
 
 inline kernels::Conv2dParams to_kernel(const fb::Conv2dParams& f) {
   kernels::Conv2dParams p;

@@ -38,14 +38,16 @@ inline std::vector<uint8_t> pack_plan(const fb::PlanT& plan) {
 // returned pointer aliases `bytes`.
 inline const fb::Plan* verify_plan(std::span<const uint8_t> bytes, const std::string& source) {
   if (bytes.size() < 12) {
-    fail(ErrorCode::invalid_plan, "{}: not a wren plan ({} bytes, truncated)", source, bytes.size());
+    fail(ErrorCode::invalid_plan, "{}: not a wren plan ({} bytes, truncated)", source,
+         bytes.size());
   }
   const uint64_t declared = flatbuffers::GetPrefixedSize(bytes.data());
   if (declared + sizeof(flatbuffers::uoffset_t) != bytes.size()) {
-    fail(ErrorCode::invalid_plan, "{}: truncated or padded plan ({} bytes, its header says {})", source,
-         bytes.size(), declared + sizeof(flatbuffers::uoffset_t));
+    fail(ErrorCode::invalid_plan, "{}: truncated or padded plan ({} bytes, its header says {})",
+         source, bytes.size(), declared + sizeof(flatbuffers::uoffset_t));
   }
-  if (!flatbuffers::BufferHasIdentifier(bytes.data(), fb::PlanIdentifier(), /*size_prefixed=*/true)) {
+  if (!flatbuffers::BufferHasIdentifier(bytes.data(), fb::PlanIdentifier(),
+                                        /*size_prefixed=*/true)) {
     fail(ErrorCode::invalid_plan, "{}: not a wren plan (file identifier is not \"{}\")", source,
          fb::PlanIdentifier());
   }
@@ -88,7 +90,8 @@ inline LoadedPlan load_plan_bytes(std::vector<uint8_t> bytes, const std::string&
 inline LoadedPlan load_plan_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(ErrorCode::io, "{}: cannot open plan", path.string());
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   if (in.bad()) fail(ErrorCode::io, "{}: read error", path.string());
   return LoadedPlan(std::move(bytes), path.string());
 }

@@ -56,7 +56,7 @@ double linear_cycles(const Target& target, const kernels::LinearParams& p);
 
 struct TileTime {
   double compute = 0;
-  double dma_in = 0;   // transfers issued for this tile (0 when its data is resident)
+  double dma_in = 0;  // transfers issued for this tile (0 when its data is resident)
   double dma_out = 0;
 };
 
@@ -70,6 +70,7 @@ double serial_cycles(std::span<const TileTime> tiles);
 
 // Network time with L3 -> L2 weight prefetch overlapped with the previous node:
 //   l3[0] + sum_i max(node[i], l3[i+1]).
-double network_cycles(std::span<const double> node_cycles, std::span<const double> l3_prefetch_cycles);
+double network_cycles(std::span<const double> node_cycles,
+                      std::span<const double> l3_prefetch_cycles);
 
 }  // namespace wren::backend

@@ -19,12 +19,12 @@ struct LayerReport {
   std::string in_shape, out_shape;  // "HxWxC"
   uint64_t macs = 0;
   uint64_t tiles = 0;
-  std::string tile_shape;           // "rows x cols x out_chs / in_chs"
+  std::string tile_shape;  // "rows x cols x out_chs / in_chs"
   uint64_t l1_bytes = 0;
   uint64_t dma_l2_to_l1_bytes = 0, dma_l1_to_l2_bytes = 0, dma_l3_to_l2_bytes = 0;
   uint64_t compute_cycles = 0, dma_cycles = 0, l3_cycles = 0;
-  uint64_t cycles = 0;              // the node's share of the network time
-  std::string bound;                // compute | dma | l3
+  uint64_t cycles = 0;  // the node's share of the network time
+  std::string bound;    // compute | dma | l3
   double mac_per_cycle = 0;
 };
 

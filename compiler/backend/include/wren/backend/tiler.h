@@ -68,7 +68,7 @@ ParamLayout param_layout(const ir::Op& op);
 struct LayerPlacement {
   std::vector<uint32_t> input_l2_offsets;  // one per op input
   uint32_t output_l2_offset = 0;
-  uint32_t params_l2_offset = 0;           // segment start while the node runs
+  uint32_t params_l2_offset = 0;  // segment start while the node runs
 };
 
 struct TileShape {
@@ -81,7 +81,7 @@ struct LayerTiling {
   std::vector<Tile> tiles;
   uint32_t l1_bytes = 0;  // end of the last L1 buffer
   double compute_cycles = 0, dma_in_cycles = 0, dma_out_cycles = 0;
-  double total_cycles = 0;  // pipeline_cycles() (serial_cycles() if single-buffered)
+  double total_cycles = 0;      // pipeline_cycles() (serial_cycles() if single-buffered)
   bool double_buffered = true;  // false: each tile's transfers wait for the previous compute
   int candidates_tried = 0;
 };
