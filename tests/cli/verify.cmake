@@ -12,13 +12,18 @@ set(_nemo_args "${_nemo}/model_int.onnx|--input|${_nemo}/input.txt|--golden|${_n
 set(_ql_args "${_ql}/DRONETV3_ql_integerized.onnx|--input|${_ql}/input.txt|--golden|${_ql}")
 
 function(wren_verify_test name)
-  add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> ${ARGN} -P ${_verify_check})
+  add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DNAME=${name} ${ARGN}
+           -P ${_verify_check})
 endfunction()
 
 wren_verify_test(verify.nemo_dronet "-DARGS=verify|${_nemo_args}" "-DLAST_LINE=15/15 layers bit-exact"
                  "-DSTDOUT=final outputs: [-3415, -503]")
 wren_verify_test(verify.quantlab_dronet_v3 "-DARGS=verify|${_ql_args}"
                  "-DLAST_LINE=15/15 layers bit-exact" "-DSTDOUT=output.txt: steering 435")
+# --dump writes DORY-format files that verify reads back as golden files.
+wren_verify_test(verify.dump_round_trip "-DARGS=verify|${_ql_args}|--dump|@WORK@/dump"
+                 "-DTHEN_ARGS=verify|${_ql}/DRONETV3_ql_integerized.onnx|--input|${_ql}/input.txt|--golden|@WORK@/dump"
+                 "-DLAST_LINE=15/15 layers bit-exact")
 wren_verify_test(verify.forced_dialect "-DARGS=verify|${_ql_args}|--dialect|quantlab"
                  "-DLAST_LINE=15/15 layers bit-exact")
 wren_verify_test(verify.print_after "-DARGS=verify|${_nemo_args}|--print-after|prune"

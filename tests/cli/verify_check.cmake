@@ -1,11 +1,14 @@
 # Runs `wren verify` / `wren check` for a CTest case (cmake -P) and checks the
 # exit code, the last stdout line or the one-line error.
 #   WREN        the wren executable
+#   NAME        the test name (names its scratch folder)
 #   ARGS        arguments, '|'-separated
 #   EXIT        expected exit code (default 0)
 #   LAST_LINE   expected last stdout line (EXIT 0)
 #   STDOUT      substring stdout must contain (optional)
 #   TEXT        substring the one-line stderr error must contain (EXIT != 0)
+#   THEN_ARGS   a second command ('|'-separated) run after a successful first one,
+#               whose last line must also be LAST_LINE (e.g. verify against a --dump)
 #   TRUNCATE_MODEL, TRUNCATE_BYTES   run on a copy of that file cut to that size,
 #               substituted for the argument @MODEL@
 #   SHORT_GOLDEN   copy this golden folder, cut out_layer14.txt to one value,
@@ -14,7 +17,7 @@ string(REPLACE "|" ";" ARGS "${ARGS}")
 if(NOT DEFINED EXIT)
   set(EXIT 0)
 endif()
-set(work "${CMAKE_CURRENT_BINARY_DIR}/verify_work_${EXIT}_${TRUNCATE_BYTES}")
+set(work "${CMAKE_CURRENT_BINARY_DIR}/verify_work_${NAME}")
 file(MAKE_DIRECTORY "${work}")
 if(DEFINED TRUNCATE_MODEL)
   execute_process(COMMAND head -c ${TRUNCATE_BYTES} "${TRUNCATE_MODEL}" OUTPUT_FILE "${work}/cut.onnx")
@@ -26,6 +29,7 @@ if(DEFINED SHORT_GOLDEN)
   file(WRITE "${work}/golden/out_layer14.txt" "# fc (shape [1]),\\\n-3415.000,\\\n")
   string(REPLACE "@GOLDEN@" "${work}/golden" ARGS "${ARGS}")
 endif()
+string(REPLACE "@WORK@" "${work}" ARGS "${ARGS}")
 execute_process(COMMAND "${WREN}" ${ARGS} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT code EQUAL EXIT)
   message(FATAL_ERROR "exit code ${code}, expected ${EXIT}\nstdout:\n${out}\nstderr:\n${err}")
@@ -41,6 +45,16 @@ if(EXIT EQUAL 0)
   string(REGEX MATCH "[^\n]*$" last "${trimmed}")
   if(DEFINED LAST_LINE AND NOT last STREQUAL LAST_LINE)
     message(FATAL_ERROR "last line '${last}', expected '${LAST_LINE}'")
+  endif()
+  if(DEFINED THEN_ARGS)
+    string(REPLACE "|" ";" THEN_ARGS "${THEN_ARGS}")
+    string(REPLACE "@WORK@" "${work}" THEN_ARGS "${THEN_ARGS}")
+    execute_process(COMMAND "${WREN}" ${THEN_ARGS} RESULT_VARIABLE code2 OUTPUT_VARIABLE out2 ERROR_VARIABLE err2)
+    string(REGEX REPLACE "\n$" "" trimmed2 "${out2}")
+    string(REGEX MATCH "[^\n]*$" last2 "${trimmed2}")
+    if(NOT code2 EQUAL 0 OR NOT last2 STREQUAL LAST_LINE)
+      message(FATAL_ERROR "second command: exit ${code2}, last line '${last2}'\n${out2}\n${err2}")
+    endif()
   endif()
   message(STATUS "${last}")
 else()

@@ -160,3 +160,72 @@ TEST(SyntheticNet, CheckReportsEveryNode) {
 
 }  // namespace
 }  // namespace wren::test
+
+namespace wren::test {
+namespace {
+
+// Opset 11: Clip bounds as inputs, a Conv bias folded into the requant, int64
+// typed constants, and a graph whose output is the activation itself.
+TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
+  for (TestDialect dialect : {TestDialect::nemo, TestDialect::quantlab}) {
+    OnnxBuilder b(11);
+    b.input("x", {1, 3, 9, 7});
+    std::mt19937 rng(42);
+    std::uniform_int_distribution<int> wd(-30, 30);
+    std::vector<float> w(5 * 3 * 3 * 3), bias(5);
+    for (float& v : w) v = static_cast<float>(wd(rng));
+    for (float& v : bias) v = static_cast<float>(wd(rng) * 50);
+    auto& conv = b.node("Conv", {"x", b.init_float({5, 3, 3, 3}, w), b.init_float({5}, bias, false)});
+    OnnxBuilder::attr(conv, "strides", std::vector<int64_t>{2, 1});
+    OnnxBuilder::attr(conv, "pads", std::vector<int64_t>{1, 0, 0, 2});
+    std::string v = OnnxBuilder::out(conv);
+    if (dialect == TestDialect::nemo) {
+      auto& mk = b.node("Mul", {v, b.init_float({1, 5, 1, 1}, {7, 9, 11, 13, 15})});
+      auto& al = b.node("Add", {OnnxBuilder::out(mk), b.init_float({1, 5, 1, 1}, {9000, -3000, 0, 51234, 100})});
+      auto& c1 = b.node("Cast", {OnnxBuilder::out(al)});
+      OnnxBuilder::attr(c1, "to", int64_t{onnx::TensorProto::INT64});
+      auto& dv = b.node("Div", {OnnxBuilder::out(c1), b.const_int64({}, {1024})});
+      auto& c2 = b.node("Cast", {OnnxBuilder::out(dv)});
+      OnnxBuilder::attr(c2, "to", int64_t{onnx::TensorProto::FLOAT});
+      v = OnnxBuilder::out(c2);
+    } else {
+      auto& m = b.node("Mul", {v, b.init_float({5, 1, 1}, {7, 9, 11, 13, 15})});
+      auto& a = b.node("Add", {OnnxBuilder::out(m), b.init_float({5, 1, 1}, {9000, -3000, 0, 51234, 100})});
+      auto& dv = b.node("Div", {OnnxBuilder::out(a), b.const_float({}, {1024.0f})});
+      v = OnnxBuilder::out(b.node("Floor", {OnnxBuilder::out(dv)}));
+    }
+    auto& clip = b.node("Clip", {v, b.const_float({}, {3.0f}), b.const_float({}, {200.0f})});
+    b.output(OnnxBuilder::out(clip));
+    const fs::path path = temp_model("opset11");
+    b.save(path);
+    const ir::Graph g = frontend::import_onnx(path);
+    ASSERT_EQ(g.ops.size(), 1u);
+    EXPECT_EQ(g.ops[0].rq.lo, 3);
+    EXPECT_EQ(g.ops[0].rq.hi, 200);
+    Value x;
+    x.dims = {1, 3, 9, 7};
+    std::uniform_int_distribution<int> px(0, 255);
+    for (int i = 0; i < 3 * 9 * 7; ++i) x.v.push_back(px(rng));
+    std::vector<int32_t> hwc(x.v.size());
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 63; ++i) hwc[static_cast<std::size_t>(i) * 3 + c] = static_cast<int32_t>(x.v[c * 63 + i]);
+    const auto out = ir::run_reference(g, ir::TensorData::from_values({9, 7, 3}, ir::DType::u8, hwc));
+    OnnxEval eval(b.model());
+    eval.run("x", x);
+    const Value& e = eval.at(OnnxBuilder::out(clip));
+    const ir::Shape s = g.tensor(g.ops[0].output).shape;
+    ASSERT_EQ(e.dims, (std::vector<int64_t>{1, s.c, s.h, s.w}));
+    std::set<int32_t> distinct;
+    for (int c = 0; c < s.c; ++c)
+      for (int i = 0; i < s.h * s.w; ++i) {
+        const int32_t a = out[0].at(static_cast<std::size_t>(i) * s.c + c);
+        distinct.insert(a);
+        ASSERT_EQ(a, e.v[static_cast<std::size_t>(c * s.h * s.w + i)]) << "channel " << c << " pixel " << i;
+      }
+    EXPECT_GE(distinct.size(), 8u);
+    fs::remove(path);
+  }
+}
+
+}  // namespace
+}  // namespace wren::test

@@ -389,7 +389,14 @@ void Lowering::lower_conv(int node) {
     // Bias: acc + bias enters the chain as acc * A + (bias * A + B).
     const ConstTensor* bias = model_.constant(n.input(2));
     if (bias == nullptr) fail_at(node, "bias '{}' is not an initializer", n.input(2));
-    const auto bv = per_channel(node, *bias, out_c, "bias");
+    if (bias->dims != std::vector<int64_t>{out_c}) {
+      fail_at(node, "bias '{}' of shape {} must have shape [{}]", bias->name, dims_text(bias->dims), out_c);
+    }
+    std::vector<int64_t> bv;
+    for (int o = 0; o < out_c; ++o) {
+      bv.push_back(bias->integer(static_cast<std::size_t>(o),
+                                 fmt::format("{}: node {}: bias", file, model_.node_label(node))));
+    }
     for (int o = 0; o < out_c; ++o) {
       int64_t t = 0;
       if (!checked_mul(bv[o], r.a[o], t) || !checked_add(r.b[o], t, r.b[o])) {
@@ -505,6 +512,7 @@ void Lowering::lower_nemo_residual(int node) {
     roles.push_back(fmt::format("residual factor {} of input {}", factor[k], k + 1));
   }
   nodes.push_back(node);
+  const std::size_t sum_role = roles.size();
   roles.push_back("residual sum");
   const ir::Tensor& t1 = graph_.tensor(ids[0]);
   const ir::Tensor& t2 = graph_.tensor(ids[1]);
@@ -589,6 +597,11 @@ void Lowering::lower_nemo_residual(int node) {
   p.out_type = *out_type;
   p.lo = static_cast<int32_t>(lo);
   p.hi = static_cast<int32_t>(hi);
+  if (!clip) {
+    // The ONNX keeps the unbounded sum in float; the deployed layer stores 8 bits.
+    roles[sum_role] = fmt::format("residual sum (no Clip in the ONNX: stored as {}, saturating to [{}, {}])",
+                                  kernels::dtype_name(p.out_type), p.lo, p.hi);
+  }
   for (const Stage& s : stages) {
     if (s.truncating && lo < 0) {
       fail_at(node, "a truncating division followed by a clamp below 0 is not a floor shift");
