@@ -1,10 +1,13 @@
 #include "wren/backend/compile.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 
 #include "plan_validator.h"
 #include "test_graphs.h"
@@ -228,6 +231,40 @@ TEST(Report, FormatsAndPlot) {
   EXPECT_GT(img.cols, 800);
   EXPECT_GT(img.rows, 600);
   std::filesystem::remove(png);
+}
+
+}  // namespace
+}  // namespace wren::backend
+
+namespace wren::backend {
+namespace {
+
+// Deeploy-style sweep: random layer shapes at random budgets, every plan
+// checked by the independent validator (edge tiles, halos, odd channels).
+TEST(Compile, RandomLayersAtRandomBudgetsStayValid) {
+  std::mt19937 rng(2024);
+  int compiled = 0;
+  for (int round = 0; round < 40; ++round) {
+    const int k = std::array{1, 3, 5}[rng() % 3];
+    const int stride = 1 + static_cast<int>(rng() % 2);
+    const int pad = static_cast<int>(rng() % (k / 2 + 1));
+    const int h = k + static_cast<int>(rng() % 30), w = k + static_cast<int>(rng() % 30);
+    const int in_c = 1 + static_cast<int>(rng() % 40), out_c = 1 + static_cast<int>(rng() % 40);
+    const uint32_t budget = 1500 + static_cast<uint32_t>(rng() % 30000);
+    const ir::Graph g = testing::make_conv_graph(h, w, in_c, out_c, k, stride, pad);
+    SCOPED_TRACE(fmt::format("{}x{}x{} -> {} k{} s{} p{} budget {}", h, w, in_c, out_c, k, stride,
+                             pad, budget));
+    try {
+      const LoadedPlan plan = compile(g, target_with_budget(budget));
+      const auto problems = testing::validate_plan(*plan.plan());
+      EXPECT_TRUE(problems.empty()) << join(problems);
+      expect_report_consistent(*plan.plan());
+      ++compiled;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::does_not_fit) << e.what();
+    }
+  }
+  EXPECT_GT(compiled, 30);
 }
 
 }  // namespace
