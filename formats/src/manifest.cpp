@@ -239,7 +239,6 @@ ModelManifest parse_manifest(std::string_view text, const fs::path& origin_path)
   local.read_enum("tie_break", p.local.tie_break, perception::parse_tie_break,
                   "row_major_first, nearest_centre");
   local.finish();
-  p.local.kernel_q15 = perception::gaussian_kernel_q15(p.local.sigma);
 
   Section fusion = section("fusion");
   fusion.read("eta", p.fusion.eta);
@@ -273,6 +272,7 @@ ModelManifest parse_manifest(std::string_view text, const fs::path& origin_path)
   filter.finish();
 
   try {
+    p.local.kernel_q15 = perception::gaussian_kernel_q15(p.local.sigma);
     perception::validate_perception(p);
   } catch (const Error& e) {
     fail(e.code(), "{}: {}", origin, e.what());

@@ -163,7 +163,7 @@ TEST(Manifest, ErrorsNameTheFileAndKey) {
   expect_error(parse(head + "[control]\nslow_mm = 2000\n"), ErrorCode::invalid_config,
                {"/tmp/bad.toml:", "react > slow > stop"});
   expect_error(parse(head + "[local_perception]\nsigma = -1\n"), ErrorCode::invalid_config,
-               {"sigma"});
+               {"/tmp/bad.toml: ", "sigma"});
   expect_error(parse(head + "[fusion]\ntable = \"no/such.toml\"\n"), ErrorCode::io,
                {"/tmp/no/such.toml"});
   expect_error(parse(head + "[outputs]\nsteering_index = 5000000000\n"), ErrorCode::invalid_config,
