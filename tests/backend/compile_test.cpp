@@ -5,6 +5,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -265,6 +266,64 @@ TEST(Compile, RandomLayersAtRandomBudgetsStayValid) {
     }
   }
   EXPECT_GT(compiled, 30);
+}
+
+}  // namespace
+}  // namespace wren::backend
+
+namespace wren::backend {
+namespace {
+
+// The validator must catch broken plans: each mutation of a valid plan is reported.
+TEST(Validator, CatchesBrokenPlans) {
+  const std::vector<uint8_t> good =
+      compile_graph(testing::make_dronet_graph(), load_default_target()).plan_bytes;
+  ASSERT_TRUE(testing::validate_plan(*load_plan_bytes(good, "good").plan()).empty());
+  const auto problems_after = [&](const std::function<void(fb::PlanT&)>& mutate) {
+    std::unique_ptr<fb::PlanT> p = load_plan_bytes(good, "good").unpack();
+    mutate(*p);
+    const LoadedPlan bad = load_plan_bytes(pack_plan(*p), "bad");
+    return testing::validate_plan(*bad.plan());
+  };
+  // A tile dropped: part of the output is never written.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) { p.nodes[0]->tiles.pop_back(); }).empty());
+  // A tile duplicated: output written twice.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 auto copy = std::make_unique<fb::TileT>(*p.nodes[2]->tiles[0]);
+                 p.nodes[2]->tiles.push_back(std::move(copy));
+               }).empty());
+  // An input transfer reading one byte off.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 auto& t = p.nodes[3]->tiles[1]->dma_in[0];
+                 t = fb::DmaTransfer(t.src_level(), t.src_offset() + 1, t.dst_level(),
+                                     t.dst_offset(), t.inner_bytes(), t.count_1(), t.src_stride_1(),
+                                     t.dst_stride_1(), t.count_2(), t.src_stride_2(),
+                                     t.dst_stride_2());
+               }).empty());
+  // An output buffer moved onto the input buffer.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 auto& tile = *p.nodes[0]->tiles[3];
+                 uint32_t input_offset = 0;
+                 for (auto& b : tile.buffers)
+                   if (b->kind == fb::BufferKind::input) input_offset = b->offset;
+                 for (auto& b : tile.buffers)
+                   if (b->kind == fb::BufferKind::output) b->offset = input_offset;
+               }).empty());
+  // A buffer beyond the L1 budget.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 p.nodes[1]->tiles[0]->buffers[0]->offset = p.target->l1_budget_bytes;
+               }).empty());
+  // A halo row missing from a tile's input.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 auto& tile = *p.nodes[2]->tiles[1];
+                 tile.in_rows -= 1;
+               }).empty());
+  // Two live activations placed on top of each other.
+  EXPECT_FALSE(problems_after([](fb::PlanT& p) {
+                 for (auto& r : p.memory_map)
+                   if (r->kind == fb::RegionKind::weights && r->level == fb::MemLevel::l2)
+                     r->offset = 0;
+               }).empty());
 }
 
 }  // namespace
