@@ -1,10 +1,10 @@
 #include "wren/formats/dory_golden.h"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
-
-#include <fmt/format.h>
 
 #include "wren/base/atomic_file.h"
 #include "wren/base/error.h"
@@ -13,9 +13,14 @@ namespace wren::formats {
 
 namespace {
 
+// A header's shape may not ask for more values than this (the largest
+// PULP-Dronet activation has 320 k), which also keeps elements() from overflowing.
+constexpr int64_t kMaxGoldenElements = int64_t{1} << 28;
+
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -35,12 +40,15 @@ void parse_header(std::string_view line, GoldenTensor& t) {
   }
   t.name = std::string(trim(line.substr(1, open - 1)));
   std::string_view dims = line.substr(open + 8, close - open - 8);
+  int64_t elements = 1;
   while (!dims.empty()) {
     const std::size_t comma = dims.find(',');
     const std::string_view item = trim(dims.substr(0, comma));
     int64_t d = 0;
     const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), d);
     if (ec != std::errc{} || end != item.data() + item.size() || d <= 0) bad("bad dimension");
+    if (d > kMaxGoldenElements / elements) bad("shape exceeds kMaxGoldenElements values");
+    elements *= d;
     t.shape.push_back(d);
     if (comma == std::string_view::npos) break;
     dims.remove_prefix(comma + 1);
@@ -78,8 +86,9 @@ GoldenTensor read_dory_golden(const std::filesystem::path& path) {
     double value = 0;
     const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), value);
     if (v.empty() || ec != std::errc{} || end != v.data() + v.size() || !std::isfinite(value)) {
-      fail(ErrorCode::invalid_data, "{}:{}: malformed value '{}', expected a number like '12.000,\\' or '12,'",
-           file, line_no, trim(line));
+      fail(ErrorCode::invalid_data,
+           "{}:{}: malformed value '{}', expected a number like '12.000,\\' or '12,'", file,
+           line_no, trim(line));
     }
     if (static_cast<long long>(t.values.size()) == expected) {
       fail(ErrorCode::invalid_data, "{}:{}: more values than the {} of shape [{}]", file, line_no,
@@ -106,8 +115,8 @@ std::vector<int64_t> golden_integers(const GoldenTensor& t) {
     const double v = t.values[i];
     if (v != std::floor(v) || std::fabs(v) > 9007199254740992.0) {
       // Value i is on line i + 2 when the file has no blank lines.
-      fail(ErrorCode::invalid_data, "{}: value {} (line {}) = {} is not an integer", t.file.string(),
-           i, i + 2, v);
+      fail(ErrorCode::invalid_data, "{}: value {} (line {}) = {} is not an integer",
+           t.file.string(), i, i + 2, v);
     }
     out.push_back(static_cast<int64_t>(v));
   }
@@ -116,8 +125,8 @@ std::vector<int64_t> golden_integers(const GoldenTensor& t) {
 
 std::string format_dory_golden(const GoldenTensor& t) {
   const bool decimal = t.style == GoldenStyle::decimal;
-  std::string out = fmt::format("# {} (shape [{}]),{}\n", t.name, fmt::join(t.shape, ", "),
-                                decimal ? "\\" : "");
+  std::string out =
+      fmt::format("# {} (shape [{}]),{}\n", t.name, fmt::join(t.shape, ", "), decimal ? "\\" : "");
   for (double v : t.values) {
     if (decimal) {
       out += fmt::format("{:.3f},\\\n", v);

@@ -1,5 +1,7 @@
 // DORY golden files: both published styles, the shared examples, the writer,
 // and malformed files reported with file and line.
+#include "wren/formats/dory_golden.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,7 +9,6 @@
 
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
-#include "wren/formats/dory_golden.h"
 
 namespace wren::formats {
 namespace {
@@ -35,12 +36,15 @@ void expect_error(F f, ErrorCode code, const std::vector<std::string>& parts) {
     const std::string msg = e.what();
     EXPECT_EQ(e.code(), code) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
   }
 }
 
 TEST(DoryGolden, ReadsTheDecimalStyle) {
-  const auto p = write("a.txt", "# relu1 (shape [1, 2, 3]),\\\n0.000,\\\n12.000,\\\n-3.000,\\\n255.000,\\\n7.000,\\\n1.000,\\\n");
+  const auto p = write("a.txt",
+                       "# relu1 (shape [1, 2, "
+                       "3]),\\\n0.000,\\\n12.000,\\\n-3.000,\\\n255.000,\\\n7.000,\\\n1.000,\\\n");
   const GoldenTensor t = read_dory_golden(p);
   EXPECT_EQ(t.name, "relu1");
   EXPECT_EQ(t.shape, (std::vector<int64_t>{1, 2, 3}));
@@ -122,7 +126,8 @@ TEST(DoryGolden, ErrorsNameFileAndLine) {
   expect_error([&] { golden_integers(f); }, ErrorCode::invalid_data,
                {fraction.string(), "line 3", "2.5", "not an integer"});
   expect_error([&] { read_dory_golden(temp_file("missing.txt")); }, ErrorCode::io, {"cannot open"});
-  for (const auto& p : {bad_value, too_many, too_few, no_header, bad_dim, empty, fraction}) fs::remove(p);
+  for (const auto& p : {bad_value, too_many, too_few, no_header, bad_dim, empty, fraction})
+    fs::remove(p);
 }
 
 }  // namespace

@@ -8,9 +8,9 @@
 #include "onnx_builder.h"
 #include "synthetic_net.h"
 #include "wren/base/data_path.h"
+#include "wren/base/error.h"
 #include "wren/formats/dory_golden.h"
 #include "wren/frontend/golden.h"
-#include "wren/base/error.h"
 #include "wren/frontend/import.h"
 
 namespace wren::test {
@@ -44,7 +44,8 @@ void expect_error(F f, ErrorCode code, const std::vector<std::string>& parts) {
     const std::string msg = e.what();
     EXPECT_EQ(e.code(), code) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
   }
 }
 
@@ -66,7 +67,8 @@ TEST(FrontendErrors, TruncatedModel) {
 TEST(FrontendErrors, GarbageAndEmptyFiles) {
   const fs::path p = temp_file("garbage.onnx");
   std::string junk(4096, '\0');
-  for (std::size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<char>((i * 2654435761u) >> 13);
+  for (std::size_t i = 0; i < junk.size(); ++i)
+    junk[i] = static_cast<char>((i * 2654435761u) >> 13);
   write_bytes(p, junk);
   expect_error([&] { frontend::import_onnx(p); }, ErrorCode::invalid_model, {"not an ONNX model"});
   write_bytes(p, "");
@@ -83,7 +85,8 @@ TEST(FrontendErrors, CorruptedBytesNeverCrash) {
   const fs::path p = temp_file("flipped.onnx");
   for (unsigned k = 1; k <= 8; ++k) {
     std::string b = bytes;
-    for (std::size_t i = k * 97; i < b.size(); i += b.size() / 7 + k) b[i] = static_cast<char>(b[i] ^ 0x5a);
+    for (std::size_t i = k * 97; i < b.size(); i += b.size() / 7 + k)
+      b[i] = static_cast<char>(b[i] ^ 0x5a);
     write_bytes(p, b);
     try {
       frontend::import_onnx(p);  // a flip inside weight data may still lower
@@ -156,7 +159,8 @@ fs::path nemo_chain(const std::string& variant) {
   auto& conv = b.node("Conv", {"x", b.init_float({3, 2, 3, 3}, std::vector<float>(54, 1.0f))});
   OnnxBuilder::attr(conv, "pads", std::vector<int64_t>{1, 1, 1, 1});
   const float kappa = variant == "fractional_kappa" ? 1.5f : 3.0f;
-  auto& mk = b.node("Mul", {b.init_float({1, 3, 1, 1}, {kappa, kappa, kappa}), OnnxBuilder::out(conv)});
+  auto& mk =
+      b.node("Mul", {b.init_float({1, 3, 1, 1}, {kappa, kappa, kappa}), OnnxBuilder::out(conv)});
   auto& al = b.node("Add", {OnnxBuilder::out(mk), b.init_float({1, 3, 1, 1}, {5, 6, 7})});
   auto& c1 = b.node("Cast", {OnnxBuilder::out(al)});
   OnnxBuilder::attr(c1, "to", int64_t{onnx::TensorProto::INT64});
@@ -183,10 +187,11 @@ TEST(FrontendErrors, AlmostMatchingPatternsNameTheNode) {
     std::string variant;
     std::vector<std::string> parts;
   };
-  for (const Expect& e : {Expect{"div3", {"Div_", "not a positive power of two"}},
-                          Expect{"fractional_kappa", {"Mul_", "kappa", "1.5", "not an integer"}},
-                          Expect{"relu_instead_of_clip", {"Relu_", "unexpected Relu", "nemo pattern"}},
-                          Expect{"no_clip", {"Div_", "exactly one node"}}}) {
+  for (const Expect& e :
+       {Expect{"div3", {"Div_", "not a positive power of two"}},
+        Expect{"fractional_kappa", {"Mul_", "kappa", "1.5", "not an integer"}},
+        Expect{"relu_instead_of_clip", {"Relu_", "unexpected Relu", "nemo pattern"}},
+        Expect{"no_clip", {"Div_", "exactly one node"}}}) {
     const fs::path p = nemo_chain(e.variant);
     expect_error([&] { frontend::import_onnx(p); }, ErrorCode::invalid_model, e.parts);
     fs::remove(p);
@@ -209,21 +214,28 @@ TEST(FrontendErrors, WrongInputSize) {
   in.values.assign(40000, 1.0);
   EXPECT_NO_THROW(frontend::input_from_golden(in, g.tensor(g.input)));
   // The executor refuses a tensor of another shape as well.
-  expect_error([&] { ir::run_reference(g, ir::TensorData::zeros({100, 100, 1}, ir::DType::u8)); },
-               ErrorCode::invalid_data, {"[100, 100, 1]", "[200, 200, 1]"});
+  expect_error(
+      [&] {
+        ir::run_reference(g, ir::TensorData::zeros({100, 100, 1}, ir::DType::u8));
+      },
+      ErrorCode::invalid_data, {"[100, 100, 1]", "[200, 200, 1]"});
 }
 
 TEST(FrontendErrors, GoldenFileOfWrongLength) {
   const fs::path p = temp_file("out_layer0.txt");
   // Consistent with its own header but not with the layer's output.
-  write_bytes(p, "# relu1 (shape [2, 2, 2]),\\\n1.000,\\\n2.000,\\\n3.000,\\\n4.000,\\\n5.000,\\\n6.000,\\\n7.000,\\\n8.000,\\\n");
+  write_bytes(
+      p,
+      "# relu1 (shape [2, 2, "
+      "2]),\\\n1.000,\\\n2.000,\\\n3.000,\\\n4.000,\\\n5.000,\\\n6.000,\\\n7.000,\\\n8.000,\\\n");
   const auto golden = formats::read_dory_golden(p);
   const auto actual = ir::TensorData::zeros({3, 3, 2}, ir::DType::u8);
   expect_error([&] { frontend::compare_with_golden(actual, golden); }, ErrorCode::invalid_data,
                {p.string(), "8 values", "[3, 3, 2]"});
   // Inconsistent with its header.
   write_bytes(p, "# relu1 (shape [2, 2, 2]),\n1,\n2,\n3,\n");
-  expect_error([&] { formats::read_dory_golden(p); }, ErrorCode::invalid_data, {p.string(), "3 values"});
+  expect_error([&] { formats::read_dory_golden(p); }, ErrorCode::invalid_data,
+               {p.string(), "3 values"});
   fs::remove(p);
 }
 

@@ -28,7 +28,8 @@ ModelRun run_model(const std::string& folder, const std::string& onnx) {
   r.dir = find_data(fs::path("models") / folder / onnx).parent_path();
   r.graph = frontend::import_onnx(r.dir / onnx);
   const auto input = formats::read_dory_golden(r.dir / "input.txt");
-  r.outputs = ir::run_reference(r.graph, frontend::input_from_golden(input, r.graph.tensor(r.graph.input)));
+  r.outputs =
+      ir::run_reference(r.graph, frontend::input_from_golden(input, r.graph.tensor(r.graph.input)));
   return r;
 }
 
@@ -36,7 +37,8 @@ void expect_all_layers_exact(const ModelRun& r) {
   ASSERT_EQ(r.graph.ops.size(), 15u);
   int exact = 0;
   for (std::size_t i = 0; i < r.graph.ops.size(); ++i) {
-    const auto golden = formats::read_dory_golden(r.dir / ("out_layer" + std::to_string(i) + ".txt"));
+    const auto golden =
+        formats::read_dory_golden(r.dir / ("out_layer" + std::to_string(i) + ".txt"));
     const auto c = frontend::compare_with_golden(r.outputs[i], golden);
     EXPECT_EQ(c.mismatches, 0) << "layer " << i << " " << r.graph.ops[i].name << " first at ("
                                << c.first_h << "," << c.first_w << "," << c.first_c << ") expected "
@@ -70,8 +72,8 @@ TEST(GoldenModels, QuantlabDronetV3IsBitExactOnAll15LayersAndOutputTxt) {
   ASSERT_EQ(out.values.size(), 2u);
   const ir::TensorData& fc = r.outputs.back();
   EXPECT_EQ(fc.at(static_cast<std::size_t>(r.graph.heads.steering_index)), out.values[0]);
-  const double p =
-      1.0 / (1.0 + std::exp(-static_cast<double>(fc.at(static_cast<std::size_t>(r.graph.heads.collision_index)))));
+  const double p = 1.0 / (1.0 + std::exp(-static_cast<double>(fc.at(
+                                    static_cast<std::size_t>(r.graph.heads.collision_index)))));
   EXPECT_EQ(std::round(p), out.values[1]);  // output.txt stores integers
 }
 
@@ -84,7 +86,8 @@ TEST(GoldenModels, TheLayerOrderIsTheGoldenOrder) {
   ASSERT_EQ(r.graph.ops.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
     EXPECT_EQ(r.graph.ops[i].type, expected[i]) << i;
-    const auto golden = formats::read_dory_golden(r.dir / ("out_layer" + std::to_string(i) + ".txt"));
+    const auto golden =
+        formats::read_dory_golden(r.dir / ("out_layer" + std::to_string(i) + ".txt"));
     EXPECT_EQ(golden.elements(), r.outputs[i].elements()) << i;
   }
 }

@@ -1,13 +1,13 @@
 // Builds small ONNX models in test code through the protobuf API.
 #pragma once
 
+#include <onnx/onnx_pb.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <onnx/onnx_pb.h>
 
 namespace wren::test {
 

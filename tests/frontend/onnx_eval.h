@@ -6,6 +6,8 @@
 // the front end: it is the independent side of the comparison.
 #pragma once
 
+#include <onnx/onnx_pb.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -13,8 +15,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <onnx/onnx_pb.h>
 
 namespace wren::test {
 
@@ -97,8 +97,10 @@ class OnnxEval {
     for (std::size_t i = 0; i < total; ++i) {
       std::size_t ia = 0, ib = 0;
       for (std::size_t k = 0; k < rank; ++k) {
-        ia = ia * static_cast<std::size_t>(da[k]) + static_cast<std::size_t>(da[k] == 1 ? 0 : idx[k]);
-        ib = ib * static_cast<std::size_t>(db[k]) + static_cast<std::size_t>(db[k] == 1 ? 0 : idx[k]);
+        ia = ia * static_cast<std::size_t>(da[k]) +
+             static_cast<std::size_t>(da[k] == 1 ? 0 : idx[k]);
+        ib = ib * static_cast<std::size_t>(db[k]) +
+             static_cast<std::size_t>(db[k] == 1 ? 0 : idx[k]);
       }
       r.v[i] = f(a.v[ia], b.v[ib]);
       for (std::size_t k = rank; k-- > 0;) {
@@ -148,7 +150,8 @@ class OnnxEval {
     const auto k = ais(n, "kernel_shape", {});
     const auto s = ais(n, "strides", {1, 1});
     const auto p = ais(n, "pads", {0, 0, 0, 0});
-    const int64_t OH = (H + p[0] + p[2] - k[0]) / s[0] + 1, OW = (W + p[1] + p[3] - k[1]) / s[1] + 1;
+    const int64_t OH = (H + p[0] + p[2] - k[0]) / s[0] + 1,
+                  OW = (W + p[1] + p[3] - k[1]) / s[1] + 1;
     Value r;
     r.dims = {1, C, OH, OW};
     for (int64_t c = 0; c < C; ++c)

@@ -91,8 +91,10 @@ class SyntheticNet {
   Act conv(const Act& x, int out_c, int kh, int kw, Dims strides, Dims pads, int group) {
     const int in_c = static_cast<int>(x.dims[1]);
     const int ig = in_c / group;
-    auto& n = b_.node("Conv", {x.name, b_.init_float({out_c, ig, kh, kw},
-                                                     random_weights(static_cast<std::size_t>(out_c) * ig * kh * kw))});
+    auto& n = b_.node(
+        "Conv",
+        {x.name, b_.init_float({out_c, ig, kh, kw},
+                               random_weights(static_cast<std::size_t>(out_c) * ig * kh * kw))});
     OnnxBuilder::attr(n, "group", int64_t{group});
     OnnxBuilder::attr(n, "kernel_shape", Dims{kh, kw});
     OnnxBuilder::attr(n, "strides", strides);
@@ -175,12 +177,15 @@ class SyntheticNet {
     std::string fc;
     if (spec_.dialect == TestDialect::nemo) {
       fc = OnnxBuilder::out(b_.node(
-          "MatMul", {OnnxBuilder::out(flat),
-                     b_.init_float({features, 2}, random_weights(static_cast<std::size_t>(features) * 2))}));
+          "MatMul",
+          {OnnxBuilder::out(flat),
+           b_.init_float({features, 2}, random_weights(static_cast<std::size_t>(features) * 2))}));
     } else {
-      auto& g = b_.node("Gemm", {OnnxBuilder::out(flat),
-                                 b_.init_float({2, features}, random_weights(static_cast<std::size_t>(features) * 2)),
-                                 b_.init_float({2}, {1234.0f, -777.0f})});
+      auto& g = b_.node(
+          "Gemm",
+          {OnnxBuilder::out(flat),
+           b_.init_float({2, features}, random_weights(static_cast<std::size_t>(features) * 2)),
+           b_.init_float({2}, {1234.0f, -777.0f})});
       OnnxBuilder::attr(g, "transB", int64_t{1});
       fc = OnnxBuilder::out(g);
     }

@@ -36,7 +36,9 @@ struct Case {
   std::string name;
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class SyntheticNetTest : public ::testing::TestWithParam<Case> {};
 
@@ -47,7 +49,8 @@ TEST_P(SyntheticNetTest, ReferenceExecutorMatchesOnnxSemanticsLayerByLayer) {
   net.builder().save(path);
 
   const ir::Graph g = frontend::import_onnx(path);
-  EXPECT_EQ(g.dialect, spec.dialect == TestDialect::nemo ? ir::Dialect::nemo : ir::Dialect::quantlab);
+  EXPECT_EQ(g.dialect,
+            spec.dialect == TestDialect::nemo ? ir::Dialect::nemo : ir::Dialect::quantlab);
   // conv0, pool, 2 + 1 convs, add, 2 + 1 convs, add, grouped conv [, linear]
   ASSERT_EQ(g.ops.size(), spec.heads ? 12u : 11u) << ir::to_text(g);
   EXPECT_EQ(g.ops[1].type, ir::OpType::maxpool);
@@ -75,8 +78,8 @@ TEST_P(SyntheticNetTest, ReferenceExecutorMatchesOnnxSemanticsLayerByLayer) {
       for (int w = 0; w < spec.w; ++w)
         hwc[(static_cast<std::size_t>(y) * spec.w + w) * spec.c + c] =
             static_cast<int32_t>(x.v[(static_cast<std::size_t>(c) * spec.h + y) * spec.w + w]);
-  const auto outputs =
-      ir::run_reference(g, ir::TensorData::from_values(g.tensor(g.input).shape, ir::DType::u8, hwc));
+  const auto outputs = ir::run_reference(
+      g, ir::TensorData::from_values(g.tensor(g.input).shape, ir::DType::u8, hwc));
   OnnxEval eval(net.builder().model());
   eval.run(net.input_name(), x);
 
@@ -95,8 +98,9 @@ TEST_P(SyntheticNetTest, ReferenceExecutorMatchesOnnxSemanticsLayerByLayer) {
           distinct.insert(a);
           if (static_cast<double>(a) != e) {
             if (mismatches++ == 0) {
-              ADD_FAILURE() << "op " << i << " '" << g.ops[i].name << "' first mismatch at (h,w,c)=("
-                            << y << "," << w << "," << c << "): expected " << e << ", wren " << a;
+              ADD_FAILURE() << "op " << i << " '" << g.ops[i].name
+                            << "' first mismatch at (h,w,c)=(" << y << "," << w << "," << c
+                            << "): expected " << e << ", wren " << a;
             }
           }
         }
@@ -175,13 +179,15 @@ TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
     std::vector<float> w(5 * 3 * 3 * 3), bias(5);
     for (float& v : w) v = static_cast<float>(wd(rng));
     for (float& v : bias) v = static_cast<float>(wd(rng) * 50);
-    auto& conv = b.node("Conv", {"x", b.init_float({5, 3, 3, 3}, w), b.init_float({5}, bias, false)});
+    auto& conv =
+        b.node("Conv", {"x", b.init_float({5, 3, 3, 3}, w), b.init_float({5}, bias, false)});
     OnnxBuilder::attr(conv, "strides", std::vector<int64_t>{2, 1});
     OnnxBuilder::attr(conv, "pads", std::vector<int64_t>{1, 0, 0, 2});
     std::string v = OnnxBuilder::out(conv);
     if (dialect == TestDialect::nemo) {
       auto& mk = b.node("Mul", {v, b.init_float({1, 5, 1, 1}, {7, 9, 11, 13, 15})});
-      auto& al = b.node("Add", {OnnxBuilder::out(mk), b.init_float({1, 5, 1, 1}, {9000, -3000, 0, 51234, 100})});
+      auto& al = b.node(
+          "Add", {OnnxBuilder::out(mk), b.init_float({1, 5, 1, 1}, {9000, -3000, 0, 51234, 100})});
       auto& c1 = b.node("Cast", {OnnxBuilder::out(al)});
       OnnxBuilder::attr(c1, "to", int64_t{onnx::TensorProto::INT64});
       auto& dv = b.node("Div", {OnnxBuilder::out(c1), b.const_int64({}, {1024})});
@@ -190,7 +196,8 @@ TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
       v = OnnxBuilder::out(c2);
     } else {
       auto& m = b.node("Mul", {v, b.init_float({5, 1, 1}, {7, 9, 11, 13, 15})});
-      auto& a = b.node("Add", {OnnxBuilder::out(m), b.init_float({5, 1, 1}, {9000, -3000, 0, 51234, 100})});
+      auto& a = b.node(
+          "Add", {OnnxBuilder::out(m), b.init_float({5, 1, 1}, {9000, -3000, 0, 51234, 100})});
       auto& dv = b.node("Div", {OnnxBuilder::out(a), b.const_float({}, {1024.0f})});
       v = OnnxBuilder::out(b.node("Floor", {OnnxBuilder::out(dv)}));
     }
@@ -208,8 +215,10 @@ TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
     for (int i = 0; i < 3 * 9 * 7; ++i) x.v.push_back(px(rng));
     std::vector<int32_t> hwc(x.v.size());
     for (int c = 0; c < 3; ++c)
-      for (int i = 0; i < 63; ++i) hwc[static_cast<std::size_t>(i) * 3 + c] = static_cast<int32_t>(x.v[c * 63 + i]);
-    const auto out = ir::run_reference(g, ir::TensorData::from_values({9, 7, 3}, ir::DType::u8, hwc));
+      for (int i = 0; i < 63; ++i)
+        hwc[static_cast<std::size_t>(i) * 3 + c] = static_cast<int32_t>(x.v[c * 63 + i]);
+    const auto out =
+        ir::run_reference(g, ir::TensorData::from_values({9, 7, 3}, ir::DType::u8, hwc));
     OnnxEval eval(b.model());
     eval.run("x", x);
     const Value& e = eval.at(OnnxBuilder::out(clip));
@@ -220,7 +229,8 @@ TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
       for (int i = 0; i < s.h * s.w; ++i) {
         const int32_t a = out[0].at(static_cast<std::size_t>(i) * s.c + c);
         distinct.insert(a);
-        ASSERT_EQ(a, e.v[static_cast<std::size_t>(c * s.h * s.w + i)]) << "channel " << c << " pixel " << i;
+        ASSERT_EQ(a, e.v[static_cast<std::size_t>(c * s.h * s.w + i)])
+            << "channel " << c << " pixel " << i;
       }
     EXPECT_GE(distinct.size(), 8u);
     fs::remove(path);

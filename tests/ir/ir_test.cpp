@@ -26,7 +26,7 @@ Graph small_graph() {
   p.out_h = p.out_w = 2;
   p.out_c = 2;
   conv.params = p;
-  conv.weights = {3, -1};                       // OHWI, 1x1: channel 0 x3, channel 1 x-1
+  conv.weights = {3, -1};  // OHWI, 1x1: channel 0 x3, channel 1 x-1
   conv.rq = kernels::Requant::from_quantlab({1, 2}, {1, 600}, 1, 0, 255);  // (acc*m + a) >> 1
   conv.inputs = {g.input};
   conv.output = g.add_tensor({"c", {0, 0, 0}, DType::u8, 0.0});  // shape left to infer-shapes
@@ -77,7 +77,8 @@ TEST(InferShapes, FillsUnsetShapesAndAcceptsConsistentGraphs) {
 TEST(InferShapes, RejectsInconsistentOps) {
   Graph g = small_graph();
   g.ops[0].weights.push_back(1);
-  expect_error([&] { infer_shapes(g); }, ErrorCode::invalid_model, "op 'conv' (conv2d): has 3 weights, expected 2");
+  expect_error([&] { infer_shapes(g); }, ErrorCode::invalid_model,
+               "op 'conv' (conv2d): has 3 weights, expected 2");
   g = small_graph();
   g.tensors[3].shape = {2, 2, 3};
   expect_error([&] { infer_shapes(g); }, ErrorCode::invalid_model, "op 'add' (add)");
@@ -114,13 +115,19 @@ TEST(Text, IsStableAndReadable) {
   EXPECT_NE(text.find("\ninput %0\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\ntensor %0 \"x\" u8 [2, 2, 1]\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\ntensor %1 \"c\" u8 [2, 2, 2]\n"), std::string::npos) << text;
-  EXPECT_NE(text.find("\nop 0 conv2d \"conv\" (%0) -> %1 k=1x1 s=1x1 pad=0,0,0,0 groups=1 u8->u8 weights=[2]#"),
-            std::string::npos) << text;
+  EXPECT_NE(
+      text.find(
+          "\nop 0 conv2d \"conv\" (%0) -> %1 k=1x1 s=1x1 pad=0,0,0,0 groups=1 u8->u8 weights=[2]#"),
+      std::string::npos)
+      << text;
   EXPECT_NE(text.find("{3,-1}"), std::string::npos) << text;
   EXPECT_NE(text.find("shift=1 clamp=0..255"), std::string::npos) << text;
-  EXPECT_NE(text.find("\nop 1 add \"add\" (%1, %1) -> %2 in1=off in2=off out=(1*x+0)>>1 clamp=0..255 u8,u8->u8\n"),
-            std::string::npos) << text;
-  EXPECT_NE(text.find("\noutput %2\nheads steering=0 collision=1 sigmoid=1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nop 1 add \"add\" (%1, %1) -> %2 in1=off in2=off out=(1*x+0)>>1 "
+                      "clamp=0..255 u8,u8->u8\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\noutput %2\nheads steering=0 collision=1 sigmoid=1\n"), std::string::npos)
+      << text;
   // The digest changes with any weight.
   Graph h = g;
   h.ops[0].weights[1] = -2;
@@ -128,11 +135,16 @@ TEST(Text, IsStableAndReadable) {
 }
 
 TEST(Passes, PrintAfterHooks) {
-  expect_error([] { print_after_hooks("nope", {"import", "prune"}); }, ErrorCode::usage, "unknown pass 'nope'");
+  expect_error(
+      [] {
+        print_after_hooks("nope", {"import", "prune"});
+      },
+      ErrorCode::usage, "unknown pass 'nope'");
   EXPECT_FALSE(print_after_hooks("", {"prune"}).after_pass);
   std::vector<std::string> seen;
   Graph g = small_graph();
-  run_passes(g, standard_passes(), {.after_pass = [&](const std::string& n, const Graph&) { seen.push_back(n); }});
+  run_passes(g, standard_passes(),
+             {.after_pass = [&](const std::string& n, const Graph&) { seen.push_back(n); }});
   EXPECT_EQ(seen, (std::vector<std::string>{"infer-shapes", "prune"}));
 }
 
@@ -148,10 +160,16 @@ TEST(ReferenceExecutor, ComputesHandCheckedValues) {
   for (std::size_t i = 0; i < conv.size(); ++i) EXPECT_EQ(out[0].at(i), conv[i]) << i;
   // add: (c + c) >> 1 = c
   for (std::size_t i = 0; i < conv.size(); ++i) EXPECT_EQ(out[1].at(i), conv[i]) << i;
-  expect_error([&] { run_reference(g, TensorData::zeros({2, 2, 1}, DType::i8)); }, ErrorCode::invalid_data,
-               "the model expects u8");
-  expect_error([] { TensorData::from_values({1, 1, 2}, DType::u8, {1, 256}); }, ErrorCode::invalid_data,
-               "does not fit u8");
+  expect_error(
+      [&] {
+        run_reference(g, TensorData::zeros({2, 2, 1}, DType::i8));
+      },
+      ErrorCode::invalid_data, "the model expects u8");
+  expect_error(
+      [] {
+        TensorData::from_values({1, 1, 2}, DType::u8, {1, 256});
+      },
+      ErrorCode::invalid_data, "does not fit u8");
 }
 
 }  // namespace

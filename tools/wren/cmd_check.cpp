@@ -54,7 +54,8 @@ void run_check(const CheckOptions& o) {
     using Kind = frontend::NodeStatus::Kind;
     if (s.kind == Kind::fused || s.kind == Kind::constant || s.kind == Kind::head) ++supported;
     if (s.kind == Kind::fused && !s.wren_op.empty()) ops.insert(s.wren_op);
-    fmt::print("{:>4}  {:<{}}  {:<{}}  {}\n", i, s.node, width, s.op_type, op_width, status_text(s));
+    fmt::print("{:>4}  {:<{}}  {:<{}}  {}\n", i, s.node, width, s.op_type, op_width,
+               status_text(s));
   }
   fmt::print("{} dialect: {}/{} nodes supported, {} wren ops\n",
              report.dialect ? ir::dialect_name(*report.dialect) : "unknown", supported,
@@ -69,8 +70,7 @@ void add_check_command(CLI::App& app) {
   auto opts = std::make_shared<CheckOptions>();
   CLI::App* cmd = app.add_subcommand(
       "check", "List every ONNX node of a model: the wren op it is fused into, or why not");
-  cmd->add_option("model", opts->model, "ONNX model (NEMO or Quantlab integer export)")
-      ->required();
+  cmd->add_option("model", opts->model, "ONNX model (NEMO or Quantlab integer export)")->required();
   cmd->add_option("--dialect", opts->dialect, "force the dialect instead of detecting it")
       ->check(CLI::IsMember({"nemo", "quantlab"}));
   cmd->add_option("--print-after", opts->print_after,

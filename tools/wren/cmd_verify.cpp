@@ -45,15 +45,17 @@ bool check_output_file(const fs::path& file, const ir::Graph& g, const ir::Tenso
   }
   const int32_t steering = out.at(static_cast<std::size_t>(g.heads.steering_index));
   const int32_t collision = out.at(static_cast<std::size_t>(g.heads.collision_index));
-  const double prob = g.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-static_cast<double>(collision)))
-                                                : static_cast<double>(collision);
+  const double prob = g.heads.collision_sigmoid
+                          ? 1.0 / (1.0 + std::exp(-static_cast<double>(collision)))
+                          : static_cast<double>(collision);
   const int decimals = golden.style == formats::GoldenStyle::integer ? 0 : 3;
   const double stored = std::stod(fmt::format("{:.{}f}", prob, decimals));
   const bool ok = golden.values[0] == steering && golden.values[1] == stored;
-  fmt::print("{}: steering {} (expected {}), {}(collision {}) = {:.6g} stored as {} (expected {}): {}\n",
-             file.filename().string(), steering, golden.values[0],
-             g.heads.collision_sigmoid ? "sigmoid" : "", collision, prob, stored,
-             golden.values[1], ok ? "match" : "MISMATCH");
+  fmt::print(
+      "{}: steering {} (expected {}), {}(collision {}) = {:.6g} stored as {} (expected {}): {}\n",
+      file.filename().string(), steering, golden.values[0],
+      g.heads.collision_sigmoid ? "sigmoid" : "", collision, prob, stored, golden.values[1],
+      ok ? "match" : "MISMATCH");
   return ok;
 }
 
@@ -96,10 +98,9 @@ void run_verify(const VerifyOptions& o) {
     const auto& op = g.ops[i];
     const frontend::LayerComparison c = frontend::compare_with_golden(outputs[i], golden[i]);
     if (c.ok()) ++exact;
-    const std::string first =
-        c.ok() ? "-"
-               : fmt::format("({},{},{}) {}/{}", c.first_h, c.first_w, c.first_c, c.expected,
-                             c.actual);
+    const std::string first = c.ok() ? "-"
+                                     : fmt::format("({},{},{}) {}/{}", c.first_h, c.first_w,
+                                                   c.first_c, c.expected, c.actual);
     fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n", i, op.name,
                ir::op_type_name(op.type), ir::to_text(outputs[i].shape), c.elements, c.mismatches,
                first);
@@ -108,7 +109,8 @@ void run_verify(const VerifyOptions& o) {
   if (!g.outputs.empty() && !g.ops.empty()) {
     const ir::TensorData& out = outputs.back();
     std::vector<int32_t> values;
-    for (long long k = 0; k < out.elements(); ++k) values.push_back(out.at(static_cast<std::size_t>(k)));
+    for (long long k = 0; k < out.elements(); ++k)
+      values.push_back(out.at(static_cast<std::size_t>(k)));
     if (values.size() <= 16) {
       fmt::print("final outputs: [{}] (golden {}: [{}])\n", fmt::join(values, ", "),
                  fmt::format("out_layer{}.txt", g.ops.size() - 1),

@@ -12,16 +12,18 @@ ir::TensorData input_from_golden(const formats::GoldenTensor& golden, const ir::
   const auto& s = input.shape;
   const std::vector<int64_t> chw{s.c, s.h, s.w}, nchw{1, s.c, s.h, s.w}, hwc{s.h, s.w, s.c};
   if (golden.shape != chw && golden.shape != nchw && golden.shape != hwc) {
-    fail(ErrorCode::invalid_data,
-         "{}: input shape [{}] ({} values) does not match the model input [1, {}, {}, {}] (NCHW) of "
-         "{} values",
-         file, fmt::join(golden.shape, ", "), golden.values.size(), s.c, s.h, s.w, s.elements());
+    fail(
+        ErrorCode::invalid_data,
+        "{}: input shape [{}] ({} values) does not match the model input [1, {}, {}, {}] (NCHW) of "
+        "{} values",
+        file, fmt::join(golden.shape, ", "), golden.values.size(), s.c, s.h, s.w, s.elements());
   }
   const std::vector<int64_t> values = formats::golden_integers(golden);
   std::vector<int32_t> v32;
   v32.reserve(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (values[i] < kernels::dtype_min(input.dtype) || values[i] > kernels::dtype_max(input.dtype)) {
+    if (values[i] < kernels::dtype_min(input.dtype) ||
+        values[i] > kernels::dtype_max(input.dtype)) {
       fail(ErrorCode::invalid_data, "{}: value {} (line {}) = {} is outside {}", file, i, i + 2,
            values[i], kernels::dtype_name(input.dtype));
     }
@@ -51,7 +53,8 @@ LayerComparison compare_with_golden(const ir::TensorData& actual,
     if (r.mismatches++ == 0) {
       r.first_mismatch = static_cast<long long>(i);
       r.first_c = static_cast<int>(i % static_cast<std::size_t>(s.c));
-      r.first_w = static_cast<int>((i / static_cast<std::size_t>(s.c)) % static_cast<std::size_t>(s.w));
+      r.first_w =
+          static_cast<int>((i / static_cast<std::size_t>(s.c)) % static_cast<std::size_t>(s.w));
       r.first_h = static_cast<int>(i / (static_cast<std::size_t>(s.c) * s.w));
       r.expected = expected[i];
       r.actual = a;

@@ -10,7 +10,8 @@ namespace wren::frontend {
 namespace {
 
 constexpr const char* kNemoConv =
-    "nemo pattern Conv -> Mul(kappa) -> Add(lambda) -> Cast -> Mul(m) -> Div(2^d) -> Cast.. -> Clip";
+    "nemo pattern Conv -> Mul(kappa) -> Add(lambda) -> Cast -> Mul(m) -> Div(2^d) -> Cast.. -> "
+    "Clip";
 constexpr const char* kQuantlabConv =
     "quantlab pattern Conv -> Mul -> Add -> Div(2^s) -> Floor -> Clip";
 
@@ -20,10 +21,18 @@ bool is_int_type(int64_t onnx_type) {
          onnx_type == onnx::TensorProto::UINT8;
 }
 
-bool checked_mul(int64_t a, int64_t b, int64_t& out) { return !__builtin_mul_overflow(a, b, &out); }
-bool checked_add(int64_t a, int64_t b, int64_t& out) { return !__builtin_add_overflow(a, b, &out); }
+bool checked_mul(int64_t a, int64_t b, int64_t& out) {
+  return !__builtin_mul_overflow(a, b, &out);
+}
+bool checked_add(int64_t a, int64_t b, int64_t& out) {
+  return !__builtin_add_overflow(a, b, &out);
+}
 
-int log2_exact(int64_t v) { return v > 0 && std::has_single_bit(static_cast<uint64_t>(v)) ? std::countr_zero(static_cast<uint64_t>(v)) : -1; }
+int log2_exact(int64_t v) {
+  return v > 0 && std::has_single_bit(static_cast<uint64_t>(v))
+             ? std::countr_zero(static_cast<uint64_t>(v))
+             : -1;
+}
 
 // Storage type of an activation clamped to [lo, hi]; nullopt when none fits.
 std::optional<ir::DType> clamp_dtype(int64_t lo, int64_t hi) {
@@ -58,7 +67,8 @@ ir::Dialect detect_dialect(const OnnxModel& m) {
       value = n.output(0);
     }
     fail(ErrorCode::invalid_model,
-         "{}: cannot detect the dialect: the chain from node {} is {}, neither a NEMO chain (Mul -> Add "
+         "{}: cannot detect the dialect: the chain from node {} is {}, neither a NEMO chain (Mul "
+         "-> Add "
          "-> Cast -> Mul -> Div -> Clip) nor a Quantlab one (Mul -> Add -> Div -> Floor -> Clip); "
          "float models need calibration, or force one with --dialect",
          m.path().string(), m.node_label(i), seen);
@@ -117,8 +127,8 @@ const ConstTensor& Lowering::other_constant(int node, const std::string& value) 
 
 std::vector<int64_t> Lowering::per_channel(int node, const ConstTensor& c, int channels,
                                            const std::string& what) const {
-  const std::string where = fmt::format("{}: node {}: {}", model_.path().string(),
-                                        model_.node_label(node), what);
+  const std::string where =
+      fmt::format("{}: node {}: {}", model_.path().string(), model_.node_label(node), what);
   std::vector<int64_t> out(static_cast<std::size_t>(channels));
   if (c.size() == 1) {
     std::fill(out.begin(), out.end(), c.integer(0, where));
@@ -144,15 +154,17 @@ int64_t Lowering::scalar(int node, const ConstTensor& c, const std::string& what
     const_cast<Lowering*>(this)->fail_at(node, "{} constant '{}' of shape {} must be a scalar",
                                          what, c.name, dims_text(c.dims));
   }
-  return c.integer(0, fmt::format("{}: node {}: {}", model_.path().string(),
-                                  model_.node_label(node), what));
+  return c.integer(
+      0, fmt::format("{}: node {}: {}", model_.path().string(), model_.node_label(node), what));
 }
 
 int Lowering::activation(int node, const std::string& value) {
   auto it = act_.find(value);
   if (it == act_.end()) {
-    fail_at(node, "input '{}' is not the output of a lowered layer (expected the network input or "
-                  "the end of a conv / pool / add pattern)", value);
+    fail_at(node,
+            "input '{}' is not the output of a lowered layer (expected the network input or "
+            "the end of a conv / pool / add pattern)",
+            value);
   }
   return it->second;
 }
@@ -190,8 +202,9 @@ Lowering::Requant Lowering::parse_requant(int anchor, const std::string& acc_val
   for (;;) {
     const int next = sole_consumer(value);
     if (next < 0) {
-      fail_at(last, "output '{}' must feed exactly one node of the requantization chain, found {} "
-                    "consumer(s){} ({})",
+      fail_at(last,
+              "output '{}' must feed exactly one node of the requantization chain, found {} "
+              "consumer(s){} ({})",
               value, model_.consumers(value).size(),
               model_.is_graph_output(value) ? " and a graph output" : "", conv_pattern());
     }
@@ -217,8 +230,8 @@ Lowering::Requant Lowering::parse_requant(int anchor, const std::string& acc_val
         roles.push_back(nemo ? "kappa (per-channel scale)" : "per-channel mul");
       }
     } else if (op == "Add" && before_div) {
-      const auto l = per_channel(next, other_constant(next, value), channels,
-                                 nemo ? "lambda" : "add");
+      const auto l =
+          per_channel(next, other_constant(next, value), channels, nemo ? "lambda" : "add");
       for (std::size_t i = 0; i < l.size(); ++i) {
         // Fold the pending scalar multiplier first: (x * m) + l.
         if (!checked_mul(r.a[i], r.m, r.a[i]) || !checked_mul(r.b[i], r.m, r.b[i]) ||
@@ -301,18 +314,21 @@ void Lowering::lower_conv(int node) {
   const int in_id = activation(node, n.input(0));
   const ir::Tensor in = graph_.tensor(in_id);
   const ConstTensor* w = model_.constant(n.input(1));
-  if (w == nullptr) fail_at(node, "weight '{}' is not an initializer (missing initializer)", n.input(1));
-  if (w->dims.size() != 4) fail_at(node, "weight '{}' has shape {}, expected OIHW", w->name, dims_text(w->dims));
+  if (w == nullptr)
+    fail_at(node, "weight '{}' is not an initializer (missing initializer)", n.input(1));
+  if (w->dims.size() != 4)
+    fail_at(node, "weight '{}' has shape {}, expected OIHW", w->name, dims_text(w->dims));
   const int group = static_cast<int>(OnnxModel::attr_int(n, "group", 1));
   const int out_c = static_cast<int>(w->dims[0]);
   const int in_cg = static_cast<int>(w->dims[1]);
   const int k_h = static_cast<int>(w->dims[2]), k_w = static_cast<int>(w->dims[3]);
   if (group < 1 || in.shape.c % group != 0 || out_c % group != 0 || in_cg * group != in.shape.c) {
-    fail_at(node, "weight shape {} with group {} does not fit {} input channels", dims_text(w->dims),
-            group, in.shape.c);
+    fail_at(node, "weight shape {} with group {} does not fit {} input channels",
+            dims_text(w->dims), group, in.shape.c);
   }
   const auto ks = OnnxModel::attr_ints(n, "kernel_shape", {k_h, k_w});
-  if (ks != std::vector<int64_t>{k_h, k_w}) fail_at(node, "kernel_shape differs from the weight's shape");
+  if (ks != std::vector<int64_t>{k_h, k_w})
+    fail_at(node, "kernel_shape differs from the weight's shape");
   for (int64_t d : OnnxModel::attr_ints(n, "dilations", {1, 1})) {
     if (d != 1) fail_at(node, "dilated convolutions are not supported");
   }
@@ -374,7 +390,8 @@ void Lowering::lower_conv(int node) {
         for (int x = 0; x < k_w; ++x) {
           const std::size_t src = ((static_cast<std::size_t>(o) * in_cg + i) * k_h + y) * k_w + x;
           const int64_t v = w->integer(src, wwhere);
-          if (v < -128 || v > 127) fail_at(node, "weight '{}'[{}] = {} is outside int8", w->name, src, v);
+          if (v < -128 || v > 127)
+            fail_at(node, "weight '{}'[{}] = {} is outside int8", w->name, src, v);
           op.weights[((static_cast<std::size_t>(o) * k_h + y) * k_w + x) * in_cg + i] =
               static_cast<int8_t>(v);
         }
@@ -390,7 +407,8 @@ void Lowering::lower_conv(int node) {
     const ConstTensor* bias = model_.constant(n.input(2));
     if (bias == nullptr) fail_at(node, "bias '{}' is not an initializer", n.input(2));
     if (bias->dims != std::vector<int64_t>{out_c}) {
-      fail_at(node, "bias '{}' of shape {} must have shape [{}]", bias->name, dims_text(bias->dims), out_c);
+      fail_at(node, "bias '{}' of shape {} must have shape [{}]", bias->name, dims_text(bias->dims),
+              out_c);
     }
     std::vector<int64_t> bv;
     for (int o = 0; o < out_c; ++o) {
@@ -500,8 +518,10 @@ void Lowering::lower_nemo_residual(int node) {
       continue;
     }
     if (prod < 0 || model_.node(prod).op_type() != "Mul" || sole_consumer(v) != node) {
-      fail_at(node, "residual operand '{}' must be a lowered activation or Mul(activation, a) "
-                    "(nemo pattern Mul(a) + Mul(b) -> Add -> Div(c) -> Floor)", v);
+      fail_at(node,
+              "residual operand '{}' must be a lowered activation or Mul(activation, a) "
+              "(nemo pattern Mul(a) + Mul(b) -> Add -> Div(c) -> Floor)",
+              v);
     }
     const auto& mul = model_.node(prod);
     const bool first_is_act = act_.count(mul.input(0)) > 0;
@@ -588,8 +608,8 @@ void Lowering::lower_nemo_residual(int node) {
   p.c = t1.shape.c;
   p.in1_type = t1.dtype;
   p.in2_type = t2.dtype;
-  const bool signed_in = t1.dtype == ir::DType::i8 || t2.dtype == ir::DType::i8 || factor[0] < 0 ||
-                         factor[1] < 0;
+  const bool signed_in =
+      t1.dtype == ir::DType::i8 || t2.dtype == ir::DType::i8 || factor[0] < 0 || factor[1] < 0;
   const auto [lo, hi] = clip.value_or(signed_in ? std::pair<int64_t, int64_t>{-128, 127}
                                                 : std::pair<int64_t, int64_t>{0, 255});
   const auto out_type = clamp_dtype(lo, hi);
@@ -599,8 +619,9 @@ void Lowering::lower_nemo_residual(int node) {
   p.hi = static_cast<int32_t>(hi);
   if (!clip) {
     // The ONNX keeps the unbounded sum in float; the deployed layer stores 8 bits.
-    roles[sum_role] = fmt::format("residual sum (no Clip in the ONNX: stored as {}, saturating to [{}, {}])",
-                                  kernels::dtype_name(p.out_type), p.lo, p.hi);
+    roles[sum_role] =
+        fmt::format("residual sum (no Clip in the ONNX: stored as {}, saturating to [{}, {}])",
+                    kernels::dtype_name(p.out_type), p.lo, p.hi);
   }
   for (const Stage& s : stages) {
     if (s.truncating && lo < 0) {
@@ -666,7 +687,8 @@ void Lowering::lower_quantlab_residual(int node) {
     r.mul = OnnxModel::attr_int(n, prefix + "_mul", 1);
     r.add = OnnxModel::attr_int(n, prefix + "_add", 0);
     const int64_t shift = OnnxModel::attr_int(n, prefix + "_shift", 0);
-    if (shift < 0 || shift > 62) fail_at(node, "attribute {}_shift = {} outside [0, 62]", prefix, shift);
+    if (shift < 0 || shift > 62)
+      fail_at(node, "attribute {}_shift = {} outside [0, 62]", prefix, shift);
     r.shift = static_cast<int>(shift);
     return r;
   };
@@ -685,8 +707,8 @@ void Lowering::lower_quantlab_residual(int node) {
   p.out_type = ir::DType::u8;
   std::vector<int> nodes{node};
   std::vector<std::string> roles{
-      fmt::format("residual add (in1_rq={} in2_rq={} out_rq={}, clamp [0, {}])", p.in1.enabled ? 1 : 0,
-                  p.in2.enabled ? 1 : 0, p.out.enabled ? 1 : 0, p.hi)};
+      fmt::format("residual add (in1_rq={} in2_rq={} out_rq={}, clamp [0, {}])",
+                  p.in1.enabled ? 1 : 0, p.in2.enabled ? 1 : 0, p.out.enabled ? 1 : 0, p.hi)};
   std::string value = n.output(0);
   const int next = sole_consumer(value);
   if (next >= 0 && model_.node(next).op_type() == "Clip") {
@@ -716,7 +738,8 @@ void Lowering::lower_linear(int node) {
   std::string in_value = model_.node(node).input(0);
   if (model_.node(node).op_type() == "Flatten") {
     const auto& f = model_.node(node);
-    if (OnnxModel::attr_int(f, "axis", 1) != 1) fail_at(node, "only Flatten with axis 1 is supported");
+    if (OnnxModel::attr_int(f, "axis", 1) != 1)
+      fail_at(node, "only Flatten with axis 1 is supported");
     nodes.push_back(node);
     roles.push_back("flatten (weights permuted from CHW to HWC order)");
     mm = sole_consumer(f.output(0));
@@ -731,16 +754,19 @@ void Lowering::lower_linear(int node) {
   const bool gemm = n.op_type() == "Gemm";
   if (n.input_size() < 2) fail_at(mm, "expected a weight input");
   const ConstTensor* w = model_.constant(n.input(1));
-  if (w == nullptr) fail_at(mm, "weight '{}' is not an initializer (missing initializer)", n.input(1));
+  if (w == nullptr)
+    fail_at(mm, "weight '{}' is not an initializer (missing initializer)", n.input(1));
   bool trans_b = false;
   if (gemm) {
     if (OnnxModel::attr_int(n, "transA", 0) != 0) fail_at(mm, "transA is not supported");
-    if (OnnxModel::attr_float(n, "alpha", 1.0) != 1.0 || OnnxModel::attr_float(n, "beta", 1.0) != 1.0) {
+    if (OnnxModel::attr_float(n, "alpha", 1.0) != 1.0 ||
+        OnnxModel::attr_float(n, "beta", 1.0) != 1.0) {
       fail_at(mm, "alpha and beta must be 1");
     }
     trans_b = OnnxModel::attr_int(n, "transB", 0) != 0;
   }
-  if (w->dims.size() != 2) fail_at(mm, "weight '{}' of shape {} must be 2-D", w->name, dims_text(w->dims));
+  if (w->dims.size() != 2)
+    fail_at(mm, "weight '{}' of shape {} must be 2-D", w->name, dims_text(w->dims));
   const int64_t w_in = trans_b ? w->dims[1] : w->dims[0];
   const int out_f = static_cast<int>(trans_b ? w->dims[0] : w->dims[1]);
   if (w_in != features) {
@@ -752,17 +778,19 @@ void Lowering::lower_linear(int node) {
   op.type = ir::OpType::linear;
   op.inputs = {in_id};
   op.weights.resize(static_cast<std::size_t>(out_f) * features);
-  const std::string where = fmt::format("{}: node {}: weight", model_.path().string(), model_.node_label(mm));
+  const std::string where =
+      fmt::format("{}: node {}: weight", model_.path().string(), model_.node_label(mm));
   const int hw = in.shape.h * in.shape.w;
   for (int c = 0; c < in.shape.c; ++c) {
     for (int s = 0; s < hw; ++s) {
       const std::size_t chw = static_cast<std::size_t>(c) * hw + s;  // ONNX flatten index
       const std::size_t hwc = static_cast<std::size_t>(s) * in.shape.c + c;
       for (int o = 0; o < out_f; ++o) {
-        const std::size_t src = trans_b ? static_cast<std::size_t>(o) * features + chw
-                                        : chw * out_f + o;
+        const std::size_t src =
+            trans_b ? static_cast<std::size_t>(o) * features + chw : chw * out_f + o;
         const int64_t v = w->integer(src, where);
-        if (v < -128 || v > 127) fail_at(mm, "weight '{}'[{}] = {} is outside int8", w->name, src, v);
+        if (v < -128 || v > 127)
+          fail_at(mm, "weight '{}'[{}] = {} is outside int8", w->name, src, v);
         op.weights[static_cast<std::size_t>(o) * features + hwc] = static_cast<int8_t>(v);
       }
     }
@@ -809,13 +837,15 @@ void Lowering::lower_heads(int linear_node, const std::string& value) {
         const ConstTensor* idx = model_.constant(n.input(1));
         const int64_t axis = OnnxModel::attr_int(n, "axis", 0);
         if (idx == nullptr || (axis != 1 && axis != -1)) {
-          fail_at(c, "only Gather of a constant index along axis 1 of the linear output is supported");
+          fail_at(c,
+                  "only Gather of a constant index along axis 1 of the linear output is supported");
         }
         const int64_t k = scalar(c, *idx, "gather index");
         const int outs = graph_.ops.back().linear().out_features;
         if (k < 0 || k >= outs) fail_at(c, "gather index {} outside [0, {})", k, outs);
         bool sigmoid = false;
-        for (int u : model_.consumers(n.output(0))) sigmoid |= model_.node(u).op_type() == "Sigmoid";
+        for (int u : model_.consumers(n.output(0)))
+          sigmoid |= model_.node(u).op_type() == "Sigmoid";
         if (sigmoid) {
           graph_.heads.collision_index = static_cast<int>(k);
           graph_.heads.collision_sigmoid = true;
@@ -829,8 +859,10 @@ void Lowering::lower_heads(int linear_node, const std::string& value) {
         mark(c, NodeStatus::Kind::head, label,
              op == "Sigmoid" ? "collision probability (post-processing)" : "output packaging");
       } else {
-        fail_at(c, "{} after the final linear layer is not supported (only Gather, Sigmoid, "
-                   "Unsqueeze, Concat)", op);
+        fail_at(c,
+                "{} after the final linear layer is not supported (only Gather, Sigmoid, "
+                "Unsqueeze, Concat)",
+                op);
       }
       for (const auto& o : n.output()) frontier.push_back(o);
     }
@@ -854,15 +886,18 @@ ir::Graph Lowering::run() {
   }
   // Keeps int dimensions exact and a tiny file from asking for a huge tensor.
   constexpr int64_t kMaxInputElements = int64_t{1} << 26;
-  if (shape[1] > kMaxInputElements || shape[2] > kMaxInputElements || shape[3] > kMaxInputElements ||
-      shape[1] * shape[2] > kMaxInputElements || shape[1] * shape[2] * shape[3] > kMaxInputElements) {
-    fail(ErrorCode::invalid_model, "{}: input '{}' has shape {}, more than {} elements (kMaxInputElements)",
-         file, in.name(), dims_text(shape), kMaxInputElements);
+  if (shape[1] > kMaxInputElements || shape[2] > kMaxInputElements ||
+      shape[3] > kMaxInputElements || shape[1] * shape[2] > kMaxInputElements ||
+      shape[1] * shape[2] * shape[3] > kMaxInputElements) {
+    fail(ErrorCode::invalid_model,
+         "{}: input '{}' has shape {}, more than {} elements (kMaxInputElements)", file, in.name(),
+         dims_text(shape), kMaxInputElements);
   }
   graph_.input = graph_.add_tensor(ir::Tensor{
       in.name(),
       {static_cast<int>(shape[2]), static_cast<int>(shape[3]), static_cast<int>(shape[1])},
-      ir::DType::u8, 0.0});
+      ir::DType::u8,
+      0.0});
   act_[in.name()] = graph_.input;
 
   for (int i = 0; i < model_.node_count(); ++i) {
@@ -882,8 +917,9 @@ ir::Graph Lowering::run() {
                                   !model_.is_constant(model_.node(add).input(0)) &&
                                   !model_.is_constant(model_.node(add).input(1));
       if (!feeds_residual) {
-        fail_at(i, "Mul outside a requantization chain must be a residual factor feeding an Add "
-                   "of two activations");
+        fail_at(i,
+                "Mul outside a requantization chain must be a residual factor feeding an Add "
+                "of two activations");
       }
     } else if (op == "Add") {
       if (n.input_size() != 2 || model_.is_constant(n.input(0)) || model_.is_constant(n.input(1))) {
@@ -902,9 +938,11 @@ ir::Graph Lowering::run() {
     } else if (op == "Gather" || op == "Sigmoid" || op == "Unsqueeze" || op == "Concat") {
       fail_at(i, "{} is only supported as an output head after the final linear layer", op);
     } else {
-      fail_at(i, "unsupported operator {} in the {} dialect (supported: Conv, MaxPool, Mul, Add, "
-                 "Div, Floor, Cast, Clip, Flatten, MatMul, Gemm, Gather, Sigmoid, Unsqueeze, "
-                 "Concat, Constant, Identity)", op, ir::dialect_name(dialect_));
+      fail_at(i,
+              "unsupported operator {} in the {} dialect (supported: Conv, MaxPool, Mul, Add, "
+              "Div, Floor, Cast, Clip, Flatten, MatMul, Gemm, Gather, Sigmoid, Unsqueeze, "
+              "Concat, Constant, Identity)",
+              op, ir::dialect_name(dialect_));
     }
   }
   std::set<int> outs;

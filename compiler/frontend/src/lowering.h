@@ -2,11 +2,11 @@
 // turns each recognised pattern into one wren op. Private to the front end.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <map>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "onnx_model.h"
 #include "wren/base/error.h"
@@ -59,8 +59,8 @@ class Lowering {
 
   // Parses Mul/Add/Cast/Div/Floor/Clip after `value` (the accumulator of
   // `anchor`), appending the nodes to `nodes` and their roles to `roles`.
-  Requant parse_requant(int anchor, const std::string& value, int channels,
-                        std::vector<int>& nodes, std::vector<std::string>& roles);
+  Requant parse_requant(int anchor, const std::string& value, int channels, std::vector<int>& nodes,
+                        std::vector<std::string>& roles);
 
   // Sole consumer of `value`, or -1 when it has none, several, or is a graph output.
   int sole_consumer(const std::string& value) const;

@@ -1,12 +1,12 @@
 #include "onnx_model.h"
 
+#include <fmt/format.h>
+#include <google/protobuf/io/coded_stream.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-
-#include <fmt/format.h>
-#include <google/protobuf/io/coded_stream.h>
 
 #include "wren/base/error.h"
 
@@ -16,12 +16,15 @@ namespace {
 
 // Models above this size are rejected before parsing (PULP-Dronet is 1.3 MB).
 constexpr std::size_t kMaxModelBytes = std::size_t{512} << 20;
+// A constant's shape may not ask for more elements than this (PULP-Dronet's
+// largest weight tensor has 37 k); also keeps the element count from wrapping.
+constexpr std::size_t kMaxTensorElements = std::size_t{1} << 28;
 
 template <typename T>
 std::vector<T> raw_values(const std::string& raw, std::size_t count, const std::string& where) {
   if (raw.size() != count * sizeof(T)) {
-    fail(ErrorCode::invalid_model, "{}: raw_data holds {} bytes, expected {} for {} elements", where,
-         raw.size(), count * sizeof(T), count);
+    fail(ErrorCode::invalid_model, "{}: raw_data holds {} bytes, expected {} for {} elements",
+         where, raw.size(), count * sizeof(T), count);
   }
   std::vector<T> v(count);
   if (count > 0) std::memcpy(v.data(), raw.data(), raw.size());
@@ -39,7 +42,8 @@ int64_t ConstTensor::integer(std::size_t i, const std::string& what) const {
   const double v = floats.at(i);
   constexpr double kExactLimit = 9007199254740992.0;  // 2^53
   if (!std::isfinite(v) || v != std::floor(v) || std::fabs(v) > kExactLimit) {
-    fail(ErrorCode::invalid_model, "{}: constant '{}'[{}] = {} is not an integer", what, name, i, v);
+    fail(ErrorCode::invalid_model, "{}: constant '{}'[{}] = {} is not an integer", what, name, i,
+         v);
   }
   return static_cast<int64_t>(v);
 }
@@ -50,6 +54,10 @@ ConstTensor decode_tensor(const onnx::TensorProto& t, const std::string& where) 
   std::size_t count = 1;
   for (int64_t d : t.dims()) {
     if (d < 0) fail(ErrorCode::invalid_model, "{}: negative dimension in shape", where);
+    if (d > 0 && count > kMaxTensorElements / static_cast<std::size_t>(d)) {
+      fail(ErrorCode::invalid_model, "{}: constant shape exceeds {} elements (kMaxTensorElements)",
+           where, kMaxTensorElements);
+    }
     c.dims.push_back(d);
     count *= static_cast<std::size_t>(d);
   }
@@ -117,8 +125,10 @@ ConstTensor decode_tensor(const onnx::TensorProto& t, const std::string& where) 
       check_count(c.ints.size());
       break;
     default:
-      fail(ErrorCode::invalid_model, "{}: tensor data type {} is not supported (float, double, int64, "
-           "int32, int8, uint8)", where, t.data_type());
+      fail(ErrorCode::invalid_model,
+           "{}: tensor data type {} is not supported (float, double, int64, "
+           "int32, int8, uint8)",
+           where, t.data_type());
   }
   return c;
 }
@@ -127,6 +137,13 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(ErrorCode::io, "{}: cannot open model file", file);
+  // Checked before reading too, so that an oversized file is not read into memory.
+  std::error_code size_error;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  if (!size_error && file_bytes > kMaxModelBytes) {
+    fail(ErrorCode::invalid_model, "{}: {} bytes exceeds the {} byte model size limit", file,
+         file_bytes, kMaxModelBytes);
+  }
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) fail(ErrorCode::io, "{}: read error", file);
   if (bytes.empty()) fail(ErrorCode::invalid_model, "{}: empty file, not an ONNX model", file);
@@ -138,7 +155,8 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
                                                 static_cast<int>(bytes.size()));
   stream.SetTotalBytesLimit(static_cast<int>(kMaxModelBytes));
   if (!model_.ParseFromCodedStream(&stream) || !stream.ConsumedEntireMessage()) {
-    fail(ErrorCode::invalid_model, "{}: not an ONNX model or truncated (protobuf parse failed)", file);
+    fail(ErrorCode::invalid_model, "{}: not an ONNX model or truncated (protobuf parse failed)",
+         file);
   }
   if (model_.ir_version() <= 0 || !model_.has_graph() || model_.graph().node_size() == 0) {
     fail(ErrorCode::invalid_model, "{}: not an ONNX model (no ir_version or empty graph)", file);
@@ -167,7 +185,8 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
         for (const auto& gi : g.input()) is_graph_input |= gi.name() == in_name;
         if (!is_graph_input) {
           fail(ErrorCode::invalid_model,
-               "{}: node {}: input '{}' is neither an initializer, a graph input nor the output of an "
+               "{}: node {}: input '{}' is neither an initializer, a graph input nor the "
+               "output of an "
                "earlier node (missing initializer or nodes not in topological order)",
                file, node_label(i), in_name);
         }
@@ -210,7 +229,9 @@ const onnx::ValueInfoProto& OnnxModel::input() const {
   return *found;
 }
 
-std::vector<std::string> OnnxModel::output_names() const { return outputs_; }
+std::vector<std::string> OnnxModel::output_names() const {
+  return outputs_;
+}
 
 bool OnnxModel::is_graph_output(const std::string& value) const {
   for (const auto& o : outputs_) {
@@ -235,7 +256,8 @@ const std::vector<int>& OnnxModel::consumers(const std::string& value) const {
   return it == consumers_.end() ? kNone : it->second;
 }
 
-const onnx::AttributeProto* OnnxModel::attribute(const onnx::NodeProto& n, const std::string& name) {
+const onnx::AttributeProto* OnnxModel::attribute(const onnx::NodeProto& n,
+                                                 const std::string& name) {
   for (const auto& a : n.attribute()) {
     if (a.name() == name) return &a;
   }

@@ -3,14 +3,14 @@
 // producer / consumer relations of every value. Private to the front end.
 #pragma once
 
+#include <onnx/onnx_pb.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <onnx/onnx_pb.h>
 
 namespace wren::frontend {
 

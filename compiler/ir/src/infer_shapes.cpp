@@ -22,7 +22,9 @@ const Tensor& input_tensor(const Graph& g, const Op& op, std::size_t k) {
   return g.tensor(id);
 }
 
-bool shape_unset(const Shape& s) { return s.h == 0 && s.w == 0 && s.c == 0; }
+bool shape_unset(const Shape& s) {
+  return s.h == 0 && s.w == 0 && s.c == 0;
+}
 
 void check_requant(const Op& op, int channels) {
   const std::string problem = kernels::validate_requant(op.rq, channels);
@@ -50,7 +52,8 @@ void infer_shapes(Graph& g) {
   defined[static_cast<std::size_t>(g.input)] = true;
   for (Op& op : g.ops) {
     const std::size_t arity = op.type == OpType::add ? 2 : 1;
-    expect(op, op.inputs.size() == arity, fmt::format("has {} inputs, expected {}", op.inputs.size(), arity));
+    expect(op, op.inputs.size() == arity,
+           fmt::format("has {} inputs, expected {}", op.inputs.size(), arity));
     for (std::size_t k = 0; k < arity; ++k) {
       input_tensor(g, op, k);
       expect(op, defined[static_cast<std::size_t>(op.inputs[k])],
@@ -72,7 +75,8 @@ void infer_shapes(Graph& g) {
                fmt::format("input {} does not match its parameters [{}, {}, {}]", to_text(in.shape),
                            p.in_h, p.in_w, p.in_c));
         expect(op, in.dtype == p.in_type, "input dtype differs from in_type");
-        const std::size_t w = static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group();
+        const std::size_t w =
+            static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c_per_group();
         expect(op, op.weights.size() == w,
                fmt::format("has {} weights, expected {} (OHWI)", op.weights.size(), w));
         if (p.out_type != DType::i32) check_requant(op, p.out_c);
@@ -103,9 +107,10 @@ void infer_shapes(Graph& g) {
         expect(op, problem.empty(), problem);
         const Tensor& in2 = input_tensor(g, op, 1);
         expect(op, in.shape == in2.shape,
-               fmt::format("inputs differ in shape: {} and {}", to_text(in.shape), to_text(in2.shape)));
-        expect(op, static_cast<long long>(p.pixels) * p.c == in.shape.elements() &&
-                       p.c == in.shape.c,
+               fmt::format("inputs differ in shape: {} and {}", to_text(in.shape),
+                           to_text(in2.shape)));
+        expect(op,
+               static_cast<long long>(p.pixels) * p.c == in.shape.elements() && p.c == in.shape.c,
                fmt::format("parameters pixels={} c={} do not match input {}", p.pixels, p.c,
                            to_text(in.shape)));
         expect(op, in.dtype == p.in1_type && in2.dtype == p.in2_type,
@@ -136,15 +141,18 @@ void infer_shapes(Graph& g) {
     Tensor& out = g.tensors[static_cast<std::size_t>(op.output)];
     if (shape_unset(out.shape)) out.shape = out_shape;
     expect(op, out.shape == out_shape,
-           fmt::format("output {} differs from the inferred {}", to_text(out.shape), to_text(out_shape)));
+           fmt::format("output {} differs from the inferred {}", to_text(out.shape),
+                       to_text(out_shape)));
     expect(op, out.dtype == out_type,
            fmt::format("output dtype {} differs from the op's {}", kernels::dtype_name(out.dtype),
                        kernels::dtype_name(out_type)));
     defined[static_cast<std::size_t>(op.output)] = true;
   }
   for (int id : g.outputs) {
-    if (id < 0 || id >= static_cast<int>(g.tensors.size()) || !defined[static_cast<std::size_t>(id)]) {
-      fail(ErrorCode::invalid_model, "graph '{}': output %{} is not computed by any op", g.name, id);
+    if (id < 0 || id >= static_cast<int>(g.tensors.size()) ||
+        !defined[static_cast<std::size_t>(id)]) {
+      fail(ErrorCode::invalid_model, "graph '{}': output %{} is not computed by any op", g.name,
+           id);
     }
   }
 }

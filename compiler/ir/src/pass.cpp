@@ -1,8 +1,8 @@
 #include "wren/ir/pass.h"
 
-#include <cstdio>
-
 #include <fmt/format.h>
+
+#include <cstdio>
 
 #include "wren/base/error.h"
 #include "wren/ir/infer_shapes.h"

@@ -63,14 +63,14 @@ std::string params_text(const Op& op) {
     case OpType::add: {
       const auto& p = op.add();
       return fmt::format("in1={} in2={} out={} clamp={}..{} {},{}->{}", add_rq_text(p.in1),
-                         add_rq_text(p.in2), add_rq_text(p.out), p.lo, p.hi,
-                         dtype_name(p.in1_type), dtype_name(p.in2_type), dtype_name(p.out_type));
+                         add_rq_text(p.in2), add_rq_text(p.out), p.lo, p.hi, dtype_name(p.in1_type),
+                         dtype_name(p.in2_type), dtype_name(p.out_type));
     }
     case OpType::linear: {
       const auto& p = op.linear();
-      std::string s = fmt::format("in={} out={} {}->{} weights={}", p.in_features, p.out_features,
-                                  dtype_name(p.in_type), dtype_name(p.out_type),
-                                  array_text(op.weights));
+      std::string s =
+          fmt::format("in={} out={} {}->{} weights={}", p.in_features, p.out_features,
+                      dtype_name(p.in_type), dtype_name(p.out_type), array_text(op.weights));
       if (!op.bias.empty()) s += fmt::format(" bias={}", array_text(op.bias));
       if (p.out_type != kernels::DType::i32) s += fmt::format(" {}", requant_text(op.rq));
       return s;
