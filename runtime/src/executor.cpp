@@ -274,7 +274,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       d.rq = requant();
       const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
       const BoundBuffer& scratch = tile.buffer(BufferKind::im2col);
-      team.fork([&](int core) {
+      team.fork_independent([&](int core) {
         kernels::KernelCtx ctx{core, cores, {}};
         if (scratch.present) {
           ctx.scratch = {l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
@@ -288,7 +288,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const auto& p = std::get<kernels::Pool2dParams>(tile.params);
       const void* in = at(BufferKind::input);
       void* out = at(BufferKind::output);
-      team.fork([&](int core) { kernels::maxpool_ho({core, cores, {}}, p, in, out); });
+      team.fork_independent([&](int core) { kernels::maxpool_ho({core, cores, {}}, p, in, out); });
       break;
     }
     case kernels::OpKind::avgpool: {
@@ -296,7 +296,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const kernels::RequantView rq = requant();
       const void* in = at(BufferKind::input);
       void* out = at(BufferKind::output);
-      team.fork([&](int core) { kernels::avgpool_ho({core, cores, {}}, p, rq, in, out); });
+      team.fork_independent([&](int core) { kernels::avgpool_ho({core, cores, {}}, p, rq, in, out); });
       break;
     }
     case kernels::OpKind::add: {
@@ -304,7 +304,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const void* in1 = at(BufferKind::input);
       const void* in2 = at(BufferKind::input2);
       void* out = at(BufferKind::output);
-      team.fork([&](int core) { kernels::add_howo({core, cores, {}}, p, in1, in2, out); });
+      team.fork_independent([&](int core) { kernels::add_howo({core, cores, {}}, p, in1, in2, out); });
       break;
     }
     case kernels::OpKind::linear: {
@@ -315,7 +315,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       d.bias = reinterpret_cast<const int32_t*>(at(BufferKind::bias));
       d.rq = requant();
       d.out = at(BufferKind::output);
-      team.fork([&](int core) { kernels::linear_co({core, cores, {}}, p, d); });
+      team.fork_independent([&](int core) { kernels::linear_co({core, cores, {}}, p, d); });
       break;
     }
   }
@@ -354,27 +354,27 @@ void Executor::run_fast() {
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
         if (fast_[ni].packed) {
           const host::PackedConv2d& packed = *fast_[ni].packed;
-          team.fork([&](int core) { host::host_conv2d({core, threads, slice(core)}, packed, d); });
+          team.fork_independent([&](int core) { host::host_conv2d({core, threads, slice(core)}, packed, d); });
         } else {
           const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
-          team.fork([&](int core) { fn({core, threads, slice(core)}, p, d); });
+          team.fork_independent([&](int core) { fn({core, threads, slice(core)}, p, d); });
         }
         break;
       }
       case kernels::OpKind::maxpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork([&](int core) { kernels::maxpool_ho({core, threads, {}}, p, in, out); });
+        team.fork_independent([&](int core) { kernels::maxpool_ho({core, threads, {}}, p, in, out); });
         break;
       }
       case kernels::OpKind::avgpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork([&](int core) { kernels::avgpool_ho({core, threads, {}}, p, rq, in, out); });
+        team.fork_independent([&](int core) { kernels::avgpool_ho({core, threads, {}}, p, rq, in, out); });
         break;
       }
       case kernels::OpKind::add: {
         const auto& p = std::get<kernels::AddParams>(node.params);
         const void* in2 = tensor(node.inputs[1]);
-        team.fork([&](int core) { kernels::add_howo({core, threads, {}}, p, in, in2, out); });
+        team.fork_independent([&](int core) { kernels::add_howo({core, threads, {}}, p, in, in2, out); });
         break;
       }
       case kernels::OpKind::linear: {
@@ -382,7 +382,7 @@ void Executor::run_fast() {
         kernels::LinearData d;
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
         d.bias = seg.bias_bytes > 0 ? reinterpret_cast<const int32_t*>(seg_base + seg.bias_offset) : nullptr;
-        team.fork([&](int core) { kernels::linear_co({core, threads, {}}, p, d); });
+        team.fork_independent([&](int core) { kernels::linear_co({core, threads, {}}, p, d); });
         break;
       }
     }

@@ -98,6 +98,44 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
   }
 }
 
+// GCC 12 reports its own _mm512_undefined_* placeholders inside the
+// intrinsics as maybe-uninitialized (GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Epilogue of 16 channels [o, o + n) of one pixel, AVX-512: the same
+// integer steps as the scalar epilogue (int64 requantize, clamp to [lo, hi],
+// saturate to the storage type).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store16_avx512(
+    const int32_t* acc, const int32_t* correction, const int32_t* acc_in, const RequantView& rq, DType type,
+    void* out, std::size_t index, int o, int n) {
+  const __mmask16 m16 = static_cast<__mmask16>((1u << n) - 1u);
+  __m512i v = _mm512_loadu_si512(acc);
+  if (correction) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, correction + o));
+  if (acc_in) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, acc_in + index));
+  if (type == DType::i32) {
+    _mm512_mask_storeu_epi32(static_cast<int32_t*>(out) + index, m16, v);
+    return;
+  }
+  const __m512i lo = _mm512_set1_epi64(rq.lo), hi = _mm512_set1_epi64(rq.hi);
+  const __m128i shift = _mm_cvtsi32_si128(rq.shift);
+  __m256i half[2];
+  for (int h = 0; h < 2; ++h) {
+    const int first = h * 8;
+    const __mmask8 m8 = static_cast<__mmask8>(n > first ? ((1u << std::min(8, n - first)) - 1u) : 0u);
+    const __m512i x = _mm512_cvtepi32_epi64(h == 0 ? _mm512_castsi512_si256(v) : _mm512_extracti64x4_epi64(v, 1));
+    const __m512i mul = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.mul + o + first) : _mm512_set1_epi64(rq.mul[0]);
+    const __m512i add = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.add + o + first) : _mm512_set1_epi64(rq.add[0]);
+    __m512i y = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(x, mul), add), shift);
+    y = _mm512_min_epi64(_mm512_max_epi64(y, lo), hi);
+    half[h] = _mm512_cvtepi64_epi32(y);
+  }
+  __m512i r = _mm512_inserti64x4(_mm512_castsi256_si512(half[0]), half[1], 1);
+  const bool is_u8 = type == DType::u8;
+  r = _mm512_min_epi32(_mm512_max_epi32(r, _mm512_set1_epi32(is_u8 ? 0 : -128)), _mm512_set1_epi32(is_u8 ? 255 : 127));
+  _mm_mask_storeu_epi8(static_cast<uint8_t*>(out) + index, m16, _mm512_cvtepi32_epi8(r));
+}
+#pragma GCC diagnostic pop
+
 using DotFn = void (*)(const uint8_t*, int, const int8_t*, int, Acc&);
 
 DotFn dot_function(Isa isa) {
@@ -119,22 +157,32 @@ void unfold_pixel(const PackedConv2d& pk, const T* in, int oy, int ox, uint8_t* 
   constexpr bool is_signed = std::is_same_v<T, int8_t>;
   const uint8_t pad = is_signed ? 0x80 : 0x00;
   const std::size_t run = static_cast<std::size_t>(p.in_c);
+  // Window columns inside the input: consecutive taps of a row are
+  // consecutive pixels of the input row, so each row is one copy.
+  const int ix0 = ox * p.stride_w - p.pad_left;
+  const int kx_begin = std::max(0, -ix0);
+  const int kx_end = std::min(p.k_w, p.in_w - ix0);
+  const std::size_t row_bytes = run * static_cast<std::size_t>(p.k_w);
   for (int ky = 0; ky < p.k_h; ++ky) {
     const int iy = oy * p.stride_h + ky - p.pad_top;
-    for (int kx = 0; kx < p.k_w; ++kx) {
-      const int ix = ox * p.stride_w + kx - p.pad_left;
-      if (iy < 0 || iy >= p.in_h || ix < 0 || ix >= p.in_w) {
-        std::memset(dst, pad, run);
+    if (iy < 0 || iy >= p.in_h || kx_end <= kx_begin) {
+      std::memset(dst, pad, row_bytes);
+    } else {
+      const std::size_t lead = run * static_cast<std::size_t>(kx_begin);
+      const std::size_t body = run * static_cast<std::size_t>(kx_end - kx_begin);
+      if (lead > 0) std::memset(dst, pad, lead);
+      const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix0 + kx_begin) * p.in_c;
+      uint8_t* out = dst + lead;
+      if constexpr (is_signed) {
+        for (std::size_t i = 0; i < body; ++i) out[i] = static_cast<uint8_t>(src[i]) ^ 0x80;
+      } else if (body < 32) {
+        for (std::size_t i = 0; i < body; ++i) out[i] = src[i];  // no libc call for short rows
       } else {
-        const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c;
-        if constexpr (is_signed) {
-          for (std::size_t i = 0; i < run; ++i) dst[i] = static_cast<uint8_t>(src[i]) ^ 0x80;
-        } else {
-          std::memcpy(dst, src, run);
-        }
+        std::memcpy(out, src, body);
       }
-      dst += run;
+      if (lead + body < row_bytes) std::memset(out + body, pad, row_bytes - lead - body);
     }
+    dst += row_bytes;
   }
   std::memset(dst, 0, static_cast<std::size_t>(pk.k4 - pk.k));
 }
@@ -160,11 +208,21 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
         dot(col, pk.k4, pk.weights.data() + b * block_stride, blocks, acc);
         const int o_begin = b * kLanes;
         const int o_end = std::min(p.out_c, (b + blocks) * kLanes);
+        if (pk.isa == Isa::avx512_vnni) {
+          for (int q = 0; q < n_pix; ++q) {
+            const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
+            for (int o = o_begin; o < o_end; o += kLanes) {
+              store16_avx512(&acc.v[q][o - o_begin], offset ? pk.offset_correction.data() : nullptr, d.acc_in, d.rq,
+                             p.out_type, d.out, base + o, o, std::min(kLanes, o_end - o));
+            }
+          }
+          continue;
+        }
         for (int q = 0; q < n_pix; ++q) {
           const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
           for (int o = o_begin; o < o_end; ++o) {
             int32_t sum = acc.v[q][o - o_begin];
-            if (offset) sum = detail::wrap_add(sum, -static_cast<int32_t>(static_cast<uint32_t>(pk.weight_sums[o]) * 128u));
+            if (offset) sum = detail::wrap_add(sum, pk.offset_correction[static_cast<std::size_t>(o)]);
             if (d.acc_in) sum = detail::wrap_add(d.acc_in[base + o], sum);
             store(base + o, sum, o);
           }
@@ -219,6 +277,7 @@ PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa 
   pk.oc_pad = (p.out_c + kLanes - 1) / kLanes * kLanes;
   pk.weights.assign(static_cast<std::size_t>(pk.oc_pad) * pk.k4, 0);
   pk.weight_sums.assign(static_cast<std::size_t>(p.out_c), 0);
+  pk.offset_correction.assign(static_cast<std::size_t>(p.out_c), 0);
   for (int o = 0; o < p.out_c; ++o) {
     const int8_t* src = weights_ohwi + static_cast<std::size_t>(o) * pk.k;
     int8_t* block = pk.weights.data() + static_cast<std::size_t>(o / kLanes) * pk.k4 * kLanes;
@@ -228,6 +287,7 @@ PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa 
       sum += src[i];
     }
     pk.weight_sums[static_cast<std::size_t>(o)] = sum;
+    pk.offset_correction[static_cast<std::size_t>(o)] = static_cast<int32_t>(0u - static_cast<uint32_t>(sum) * 128u);
   }
   return pk;
 }

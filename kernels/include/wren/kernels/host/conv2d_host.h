@@ -42,7 +42,8 @@ struct PackedConv2d {
   int k4 = 0;      // k rounded up to a multiple of 4
   int oc_pad = 0;  // out_c rounded up to a multiple of 16
   std::vector<int8_t> weights;  // [oc_pad / 16][k4 / 4][16][4], zero padded
-  std::vector<int32_t> weight_sums;  // per output channel, for the int8-input offset
+  std::vector<int32_t> weight_sums;  // per output channel
+  std::vector<int32_t> offset_correction;  // -128 * weight_sums (mod 2^32), for int8 inputs
 };
 
 // Throws Error(internal) when `p` is not supported or `isa` is not available.

@@ -1,0 +1,119 @@
+// One run, one machine: OpenCV DNN's float inference of PULP-Dronet v2
+// (pulp_dronet_v2.onnx, 200x200) against wren on the NEMO-integerized
+// PULP-Dronet (same architecture) compiled in-process for GAP8, in fast and
+// emulate mode. Prints median and min latency after warm-up and the ratio
+// of each to OpenCV's median. Goals: fast <= 0.5x, emulate <= 3x.
+//
+//   wren_runtime_bench [--iterations N] [--threads N]
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "wren/backend/compile.h"
+#include "wren/backend/target.h"
+#include "wren/base/data_path.h"
+#include "wren/base/error.h"
+#include "wren/formats/dory_golden.h"
+#include "wren/frontend/golden.h"
+#include "wren/frontend/import.h"
+#include "wren/runtime/executor.h"
+
+namespace {
+
+struct Timing {
+  double median_ms = 0, min_ms = 0;
+};
+
+Timing time_it(int warmup, int iterations, const std::function<void()>& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  for (int i = 0; i < iterations; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  const std::size_t n = ms.size();
+  return {n % 2 ? ms[n / 2] : (ms[n / 2 - 1] + ms[n / 2]) / 2, ms.front()};
+}
+
+int run(int argc, char** argv) {
+  int iterations = 50;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--iterations") == 0) iterations = std::max(1, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--threads") == 0) threads = std::max(1, std::atoi(argv[i + 1]));
+  }
+  const int warmup = 5;
+
+  // OpenCV float reference.
+  cv::setNumThreads(threads);
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(wren::find_data("models/pulp-dronet-v2/pulp_dronet_v2.onnx").string());
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  cv::Mat image(200, 200, CV_8UC1);
+  cv::randu(image, 0, 255);
+  const cv::Mat blob = cv::dnn::blobFromImage(image, 1.0 / 255.0);
+  const Timing opencv = time_it(warmup, iterations, [&] {
+    net.setInput(blob);
+    cv::Mat out = net.forward();
+    (void)out;
+  });
+
+  // wren on the NEMO PULP-Dronet, compiled for the default GAP8 target.
+  const auto model = wren::find_data("models/nemo-dronet/model_int.onnx");
+  const wren::ir::Graph g = wren::frontend::import_onnx(model);
+  const std::vector<uint8_t> plan = wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes;
+  const wren::ir::TensorData input = wren::frontend::input_from_golden(
+      wren::formats::read_dory_golden(model.parent_path() / "input.txt"), g.tensor(g.input));
+
+  wren::runtime::Executor fast(wren::load_plan_bytes(plan, "nemo-dronet"),
+                               {.mode = wren::runtime::ExecMode::fast, .host_threads = std::min(threads, 8)});
+  const Timing fast_t = time_it(warmup, iterations, [&] { fast.run(input.bytes); });
+  wren::runtime::Executor emulate(wren::load_plan_bytes(plan, "nemo-dronet"),
+                                  {.mode = wren::runtime::ExecMode::emulate, .cores = 8,
+                                   .host_threads = std::min(threads, 8)});
+  const Timing emulate_t = time_it(warmup, iterations, [&] { emulate.run(input.bytes); });
+  if (fast.run(input.bytes).outputs != emulate.run(input.bytes).outputs) {
+    fmt::print(stderr, "fast and emulate outputs differ\n");
+    return 1;
+  }
+
+  std::size_t tiles = 0;
+  for (const auto& node : emulate.plan().nodes) tiles += node.tiles.size();
+  fmt::print("PULP-Dronet 200x200, {} host threads, {} iterations after {} warm-up runs\n", threads, iterations,
+             warmup);
+  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC; fast ISA {}\n\n", emulate.plan().nodes.size(), tiles,
+             static_cast<double>(g.macs()) / 1e6, wren::kernels::host::isa_name(fast.isa()));
+  fmt::print("{:<34} {:>10} {:>10} {:>12} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV", "goal");
+  const auto row = [&](const char* name, const Timing& t, const char* goal) {
+    fmt::print("{:<34} {:>10.3f} {:>10.3f} {:>11.2f}x {:>8}\n", name, t.median_ms, t.min_ms,
+               t.median_ms / opencv.median_ms, goal);
+  };
+  row("OpenCV DNN float (v2 ONNX)", opencv, "");
+  row("wren fast (int8, host kernels)", fast_t, "<= 0.5x");
+  row("wren emulate (8 cores, tiled DMA)", emulate_t, "<= 3x");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const wren::Error& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return e.exit_code();
+  } catch (const cv::Exception& e) {
+    fmt::print(stderr, "OpenCV: {}\n", e.what());
+    return 1;
+  }
+}

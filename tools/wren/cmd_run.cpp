@@ -1,0 +1,134 @@
+// `wren run PLAN --input FILE`: executes a compiled plan on the emulated GAP8
+// (or in fast mode) and prints the raw int32 outputs and their decoded
+// values (steering clamped to [-1, 1], collision probability). The input is
+// a grayscale PGM/PNG/JPEG (200x200, or a 324x244 camera frame cropped as
+// the manifest says) or a DORY input.txt. `--dump DIR` writes every layer in
+// DORY's golden format (out_layer{i}.txt), each file atomically.
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.h"
+#include "run_input.h"
+#include "wren/base/error.h"
+#include "wren/formats/dory_golden.h"
+#include "wren/frontend/golden.h"
+#include "wren/perception/decode.h"
+#include "wren/runtime/executor.h"
+
+namespace wren::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  std::string plan;
+  std::string input;
+  std::string mode = "emulate";
+  int cores = 8;
+  int threads = 0;
+  std::string dump;
+  std::string format = "text";
+  std::string manifest;
+  bool checked = false;
+};
+
+void dump_layers(const runtime::RunResult& r, const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) fail(ErrorCode::io, "{}: cannot create the dump folder: {}", dir.string(), ec.message());
+  for (std::size_t i = 0; i < r.layers.size(); ++i) {
+    const runtime::LayerOutput& l = r.layers[i];
+    const ir::TensorData data = ir::TensorData::from_values({l.h, l.w, l.c}, l.dtype, l.values);
+    formats::write_dory_golden(dir / fmt::format("out_layer{}.txt", i),
+                               frontend::to_golden(data, l.name, formats::GoldenStyle::integer));
+  }
+}
+
+void run_plan(const RunOptions& o) {
+  const auto mode = runtime::exec_mode_from_name(o.mode);
+  if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
+  runtime::ExecOptions options;
+  options.mode = *mode;
+  options.cores = o.cores;
+  options.host_threads = o.threads;
+  options.checked = o.checked;
+  options.keep_layer_outputs = !o.dump.empty();
+  runtime::Executor ex(fs::path(o.plan), options);
+  const InputContext context = input_context(o.manifest);
+  const std::vector<std::byte> input = read_network_input(o.input, ex.input_tensor(), context);
+  const runtime::RunResult& r = ex.run(input);
+  if (!o.dump.empty()) dump_layers(r, o.dump);
+
+  const runtime::BoundPlan& plan = ex.plan();
+  perception::DecodeParams decode;
+  decode.quantum = context.quantum;
+  decode.steering_index = plan.steering_index;
+  decode.collision_index = plan.collision_index;
+  decode.collision_sigmoid = plan.collision_sigmoid;
+  const bool decodable = r.outputs.size() >= 2;
+  perception::CnnOutputs decoded;
+  if (decodable) decoded = perception::decode_outputs(r.outputs, decode);
+
+  if (o.format == "json") {
+    nlohmann::json j;
+    j["plan"] = o.plan;
+    j["model"] = plan.model_name;
+    j["mode"] = runtime::exec_mode_name(options.mode);
+    j["outputs"] = r.outputs;
+    j["quantum"] = context.quantum;
+    j["quantum_source"] = context.quantum_source;
+    if (decodable) {
+      j["steering"] = decoded.steering;
+      j["collision"] = decoded.collision;
+    }
+    nlohmann::json layers = nlohmann::json::array();
+    for (const runtime::LayerCounters& c : r.counters) {
+      using runtime::MemLevel;
+      layers.push_back({{"name", c.name},
+                        {"kernel_calls", c.kernel_calls},
+                        {"macs", c.macs},
+                        {"dma_l2_to_l1_bytes", c.dma.bytes(MemLevel::l2, MemLevel::l1)},
+                        {"dma_l1_to_l2_bytes", c.dma.bytes(MemLevel::l1, MemLevel::l2)},
+                        {"dma_l3_to_l2_bytes", c.dma.bytes(MemLevel::l3, MemLevel::l2)},
+                        {"dma_transfers", c.dma.total_transfers()}});
+    }
+    j["layers"] = layers;
+    fmt::print("{}\n", j.dump(2));
+    return;
+  }
+  if (o.format != "text") fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
+  fmt::print("{}: {} mode", plan.model_name, runtime::exec_mode_name(options.mode));
+  if (options.mode == runtime::ExecMode::emulate) fmt::print(", {} cores", options.cores);
+  fmt::print("\noutputs: {}\n", fmt::join(r.outputs, " "));
+  if (decodable) {
+    fmt::print("steering: {:.4f} (raw {} x quantum {})\n", decoded.steering,
+               r.outputs[static_cast<std::size_t>(plan.steering_index)], context.quantum);
+    fmt::print("collision probability: {:.4f} (raw {})\n", decoded.collision,
+               r.outputs[static_cast<std::size_t>(plan.collision_index)]);
+  }
+  if (!context.quantum_note.empty()) fmt::print("note: {}\n", context.quantum_note);
+  if (!o.dump.empty()) fmt::print("dumped {} layers to {}\n", r.layers.size(), o.dump);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto opts = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "execute a plan on the emulated GAP8 (or in fast mode)");
+  cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
+  cmd->add_option("--input", opts->input, "PGM/PNG/JPEG image or DORY input.txt")->required();
+  cmd->add_option("--mode", opts->mode, "emulate (tiled, DMA, cluster) or fast (host kernels)");
+  cmd->add_option("--cores", opts->cores, "emulated cluster cores (1..8)");
+  cmd->add_option("--threads", opts->threads, "host threads (default: all, at most 8)");
+  cmd->add_option("--dump", opts->dump, "write every layer in DORY golden format to this folder");
+  cmd->add_option("--format", opts->format, "text or json");
+  cmd->add_option("--manifest", opts->manifest, "model manifest (quantum, camera crop)");
+  cmd->add_flag("--checked", opts->checked, "poison L1 and check guard zones around tile buffers");
+  cmd->callback([opts] { run_plan(*opts); });
+}
+
+}  // namespace wren::cli

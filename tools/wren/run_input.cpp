@@ -1,0 +1,56 @@
+#include "run_input.h"
+
+#include <cstring>
+
+#include "wren/base/error.h"
+#include "wren/formats/dory_golden.h"
+#include "wren/formats/image.h"
+#include "wren/formats/manifest.h"
+#include "wren/frontend/golden.h"
+
+namespace wren::cli {
+
+InputContext input_context(const std::string& manifest) {
+  InputContext c;
+  if (manifest.empty()) {
+    c.quantum_note = "output quantum 0.0006 (v3 flight firmware default; pass --manifest for the model's)";
+    return c;
+  }
+  const formats::ModelManifest m = formats::load_manifest(manifest);
+  c.crop = m.perception.crop;
+  if (m.output_quantum) {
+    c.quantum = *m.output_quantum;
+    c.quantum_source = manifest;
+  } else {
+    c.quantum_note = fmt::format("{} gives no output quantum; using 0.0006", manifest);
+  }
+  return c;
+}
+
+std::vector<std::byte> read_network_input(const std::filesystem::path& file, const runtime::BoundTensor& input,
+                                          const InputContext& context) {
+  std::vector<std::byte> bytes(input.bytes);
+  if (file.extension() == ".txt") {
+    const ir::Tensor t{input.name, {input.h, input.w, input.c}, input.dtype, input.scale};
+    const ir::TensorData d = frontend::input_from_golden(formats::read_dory_golden(file), t);
+    if (d.bytes.size() != bytes.size()) {
+      fail(ErrorCode::invalid_data, "{}: {} bytes of input, the plan's input needs {}", file.string(),
+           d.bytes.size(), bytes.size());
+    }
+    std::memcpy(bytes.data(), d.bytes.data(), bytes.size());
+    return bytes;
+  }
+  if (input.c != 1 || input.dtype != kernels::DType::u8) {
+    fail(ErrorCode::invalid_data, "{}: the plan's input is {}x{}x{} {}, not a u8 grayscale image; give a DORY input.txt",
+         file.string(), input.h, input.w, input.c, kernels::dtype_name(input.dtype));
+  }
+  const formats::GrayImage img = formats::load_network_input(file, context.crop);
+  if (img.width != input.w || img.height != input.h) {
+    fail(ErrorCode::invalid_data, "{}: image of {}x{} after the crop, the plan's input is {}x{}", file.string(),
+         img.width, img.height, input.w, input.h);
+  }
+  std::memcpy(bytes.data(), img.pixels.data(), bytes.size());
+  return bytes;
+}
+
+}  // namespace wren::cli
