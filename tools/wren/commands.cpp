@@ -9,6 +9,8 @@ void register_commands(CLI::App& app) {
   add_compile_command(app);
   add_report_command(app);
   add_verify_command(app);
+  add_run_command(app);
+  add_bench_command(app);
   add_perceive_command(app);
   add_accuracy_command(app);
 }
