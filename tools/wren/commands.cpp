@@ -12,6 +12,7 @@ void register_commands(CLI::App& app) {
   add_run_command(app);
   add_bench_command(app);
   add_perceive_command(app);
+  add_replay_command(app);
   add_accuracy_command(app);
 }
 

@@ -15,6 +15,7 @@ void add_verify_command(CLI::App& app);
 void add_accuracy_command(CLI::App& app);
 void add_compile_command(CLI::App& app);
 void add_report_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 
