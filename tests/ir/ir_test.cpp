@@ -174,3 +174,23 @@ TEST(ReferenceExecutor, ComputesHandCheckedValues) {
 
 }  // namespace
 }  // namespace wren::ir
+
+namespace wren::ir {
+namespace {
+
+TEST(ReferenceExecutor, RefusesAnInconsistentGraphInsteadOfReadingOutOfBounds) {
+  Graph g = small_graph();
+  run_passes(g, standard_passes());
+  g.ops[0].weights.pop_back();
+  try {
+    run_reference(g, TensorData::zeros({2, 2, 1}, DType::u8));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::invalid_model);
+    EXPECT_NE(std::string(e.what()).find("has 1 weights, expected 2"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace wren::ir

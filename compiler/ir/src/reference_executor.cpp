@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "wren/base/error.h"
+#include "wren/ir/infer_shapes.h"
 #include "wren/ir/text.h"
 
 namespace wren::ir {
@@ -52,6 +53,12 @@ TensorData TensorData::from_values(Shape shape, DType dtype, const std::vector<i
 }
 
 std::vector<TensorData> run_reference(const Graph& graph, const TensorData& input) {
+  {
+    // The kernels trust their parameters: validate a copy so that a
+    // hand-built or corrupted graph is an error, not an out-of-bounds access.
+    Graph checked = graph;
+    infer_shapes(checked);
+  }
   const Tensor& in_t = graph.tensor(graph.input);
   if (input.shape != in_t.shape || input.dtype != in_t.dtype) {
     fail(ErrorCode::invalid_data, "input is {} {}, the model expects {} {}",

@@ -26,8 +26,9 @@ struct TensorData {
 };
 
 // Runs every op in order. Returns the output of ops[i] at index i.
-// Throws Error(invalid_data) when `input` does not match the graph input's
-// shape and dtype.
+// Throws Error(invalid_model) when the graph fails infer_shapes (checked
+// first, on a copy), Error(invalid_data) when `input` does not match the
+// graph input's shape and dtype.
 std::vector<TensorData> run_reference(const Graph& graph, const TensorData& input);
 
 }  // namespace wren::ir
