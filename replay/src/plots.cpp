@@ -140,20 +140,25 @@ void draw_panel(cv::Mat& img, const Panel& panel, const cv::Rect& area, const st
   for (const Series& s : panel.series) {
     std::vector<cv::Point> pts;
     pts.reserve(s.y.size());
-    for (std::size_t i = 0; i < s.y.size(); ++i) pts.emplace_back(px(t_s[i]) - area.x, py(s.y[i]) - area.y);
+    // Zero-order hold: a command holds until the next camera frame.
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      const int y = py(s.y[i]) - area.y;
+      if (i > 0) pts.emplace_back(px(t_s[i]) - area.x, pts.back().y);
+      pts.emplace_back(px(t_s[i]) - area.x, y);
+    }
     cv::polylines(roi, pts, false, s.colour, s.thickness, cv::LINE_AA);
     if (pts.size() == 1) cv::circle(roi, pts[0], 3, s.colour, cv::FILLED);
   }
-  // Legend (top right inside the panel) when there is more than one series.
+  // Legend above the panel's top right corner (outside the data) when there
+  // is more than one series.
   if (panel.series.size() > 1) {
-    int x = area.x + area.width - 12;
+    int x = area.x + area.width;
     for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
       int base = 0;
-      const cv::Size ts = cv::getTextSize(it->label, kFont, 0.5, 1, &base);
-      x -= ts.width + 40;
-      cv::rectangle(img, cv::Rect(x - 4, area.y + 6, ts.width + 38, 22), cv::Scalar(255, 255, 255), cv::FILLED);
-      cv::line(img, {x, area.y + 17}, {x + 24, area.y + 17}, it->colour, 3, cv::LINE_AA);
-      text(img, it->label, {x + 30, area.y + 23}, 0.5, kBlack);
+      const cv::Size ts = cv::getTextSize(it->label, kFont, 0.55, 1, &base);
+      x -= ts.width + 46;
+      cv::line(img, {x, area.y - 15}, {x + 28, area.y - 15}, it->colour, 4, cv::LINE_AA);
+      text(img, it->label, {x + 34, area.y - 9}, 0.55, kBlack);
     }
   }
 }

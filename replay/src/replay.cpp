@@ -125,7 +125,12 @@ ReplayResult run_replay(const ReplayOptions& o) {
 
   ReplayResult result;
   result.records.reserve(flight.camera.size());
-  std::string csv = commands_csv_header(cnn.executor().plan().outputs.size(), params.decode.steering_index,
+  std::size_t raw_values = 0;  // the plan's outputs, concatenated as RunResult::outputs
+  for (int t : cnn.executor().plan().outputs) {
+    const runtime::BoundTensor& out = cnn.executor().plan().tensors[static_cast<std::size_t>(t)];
+    raw_values += static_cast<std::size_t>(out.h) * static_cast<std::size_t>(out.w) * static_cast<std::size_t>(out.c);
+  }
+  std::string csv = commands_csv_header(raw_values, params.decode.steering_index,
                                         params.decode.collision_index, o.modes);
 
   const auto start = std::chrono::steady_clock::now();

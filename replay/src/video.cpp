@@ -104,7 +104,9 @@ struct AnnotatedVideo::Impl {
     const cv::Rect box(camera_rect.x + c.left * kCameraScale, camera_rect.y + c.top * kCameraScale,
                        c.width * kCameraScale, c.height * kCameraScale);
     cv::rectangle(canvas, box, kCropColour, 2, cv::LINE_AA);
-    text(canvas, fmt::format("CNN input {}x{}", c.width, c.height), {box.x + 6, box.y + 20}, 0.5, kCropColour, 1);
+    const std::string label = fmt::format("CNN input {}x{}", c.width, c.height);
+    text(canvas, label, {box.x + 7, box.y + 23}, 0.55, cv::Scalar(0, 0, 0), 3);
+    text(canvas, label, {box.x + 6, box.y + 22}, 0.55, kCropColour, 1);
     // The first mode's command as an arrow from the bottom of the crop box:
     // sideways = yaw (left positive), up = forward speed.
     const p::PerceptionOutput& o = r.modes.front();
@@ -160,7 +162,7 @@ struct AnnotatedVideo::Impl {
          fmt::format("x_dmax = {} ({})   valid zones {}", lp.x_dmax, p::direction_name(lp.x_class), lp.valid_zones),
          {tof_rect.x, tof_rect.y + tof_rect.height + 28}, 0.5, kWhite);
     // Colour bar: near (red) to far (blue), with the invalid-zone swatch.
-    const int bar_w = tof_rect.width - 70;
+    const int bar_w = tof_rect.width - 90;
     for (int x = 0; x < bar_w; ++x) {
       const int32_t mm = static_cast<int32_t>(static_cast<int64_t>(max_mm) * x / (bar_w - 1));
       cv::line(canvas, {tof_rect.x + x, legend_y + 8}, {tof_rect.x + x, legend_y + 20}, distance_colour(mm, max_mm));
@@ -170,11 +172,11 @@ struct AnnotatedVideo::Impl {
       cv::line(canvas, {x, legend_y + 20}, {x, legend_y + 25}, kWhite);
       text(canvas, fmt::format("{} m", m / 1000), {x - 8, legend_y + 40}, 0.4, kWhite);
     }
-    const cv::Rect swatch(tof_rect.x + bar_w + 14, legend_y + 4, 18, 18);
+    const cv::Rect swatch(tof_rect.x + bar_w + 40, legend_y + 4, 18, 18);
     cv::rectangle(canvas, swatch, cv::Scalar(70, 70, 70), cv::FILLED);
     cv::line(canvas, swatch.tl(), swatch.br(), kGray, 1);
     cv::line(canvas, {swatch.x + 18, swatch.y}, {swatch.x, swatch.y + 18}, kGray, 1);
-    text(canvas, "invalid", {swatch.x - 6, legend_y + 40}, 0.4, kWhite);
+    text(canvas, "invalid", {swatch.x - 12, legend_y + 40}, 0.4, kWhite);
     (void)r;
   }
 
@@ -222,7 +224,9 @@ AnnotatedVideo::AnnotatedVideo(const std::filesystem::path& file, double fps, co
   impl_->modes = modes;
   impl_->layout();
   const int fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  for (int api : {static_cast<int>(cv::CAP_OPENCV_MJPEG), static_cast<int>(cv::CAP_ANY)}) {
+  // FFmpeg's MJPEG encoder first: its frames decode cleanly everywhere
+  // (FFmpeg reports DC errors in some frames of OpenCV's built-in encoder).
+  for (int api : {static_cast<int>(cv::CAP_FFMPEG), static_cast<int>(cv::CAP_OPENCV_MJPEG)}) {
     try {
       if (impl_->writer.open(file.string(), api, fourcc, fps, impl_->size, true)) break;
     } catch (const cv::Exception&) {

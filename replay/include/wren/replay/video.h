@@ -3,9 +3,11 @@
 // the chosen column x_dmax and the four d_C zones outlined), and for each
 // mode the commands (yaw arrow, forward-speed bar, values as text).
 //
-// Written with OpenCV's VideoWriter as Motion-JPEG in an .avi: OpenCV's
-// built-in MJPEG encoder (cv::CAP_OPENCV_MJPEG) first, which every OpenCV
-// build has; if it cannot open the file, any backend that takes MJPG.
+// Written with OpenCV's VideoWriter as Motion-JPEG (MJPG) in an .avi, the
+// codec every OpenCV build can write: FFmpeg's encoder when the build has
+// the FFmpeg backend (Debian's 4.6 does), else OpenCV's built-in MJPEG
+// writer (cv::CAP_OPENCV_MJPEG), whose frames FFmpeg decodes with DC errors
+// in a few frames.
 // Error(io) naming the file when none can.
 #pragma once
 
