@@ -32,6 +32,8 @@ struct AccuracyCliOptions {
   std::vector<std::string> images;
   std::vector<std::string> calib;
   std::string estimator = "best";
+  double percentile = 99.99;
+  bool correct_output_bias = false;
   std::string format = "text";
   float eta = 0.1f;
   bool no_layers = false;
@@ -58,6 +60,7 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const fe::QuantizeResult& q,
           {"steering_mae", r.steering_mae},
           {"steering_rmse", r.steering_rmse},
           {"steering_max_error", r.max_steering_error},
+          {"steering_bias", r.steering_bias},
           {"collision_mae", r.collision_mae},
           {"collision_max_error", r.max_collision_error},
           {"eta", r.eta},
@@ -74,8 +77,8 @@ void print_text(const AccuracyCliOptions& o, const fe::QuantizeResult& q, const 
                s.steering_rmse, s.collision_mae);
   }
   fmt::print("images       {}\n", r.images);
-  fmt::print("steering     MAE {:.5f}  RMSE {:.5f}  max {:.5f}\n", r.steering_mae, r.steering_rmse,
-             r.max_steering_error);
+  fmt::print("steering     MAE {:.5f}  RMSE {:.5f}  max {:.5f}  bias {:+.5f}\n", r.steering_mae, r.steering_rmse,
+             r.max_steering_error, r.steering_bias);
   fmt::print("collision    MAE {:.5f}  max {:.5f}\n", r.collision_mae, r.max_collision_error);
   fmt::print("CNN class    {:.2f} % agree at eta {} ({} of {} differ)\n", 100.0 * r.decision_agreement, r.eta,
              r.decisions_differ, r.images);
@@ -97,6 +100,8 @@ void run_accuracy(const AccuracyCliOptions& o) {
   fe::QuantizeOptions q;
   for (const auto& c : o.calib) q.calibration.emplace_back(c);
   q.estimator = *estimator;
+  q.percentile = o.percentile;
+  q.correct_output_bias = o.correct_output_bias;
   if (!o.quiet) q.progress = fe::stderr_progress();
   const fe::QuantizeResult quantized = fe::quantize_onnx_detailed(model, q);
 
@@ -129,6 +134,9 @@ void add_accuracy_command(CLI::App& app) {
       ->required();
   cmd->add_option("--calib", opts->calib, "calibration image folders or files (for an .onnx MODEL)");
   cmd->add_option("--estimator", opts->estimator, "range estimator: minmax | percentile | mse | best (default)");
+  cmd->add_option("--percentile", opts->percentile, "percentile of the percentile estimator (default 99.99)");
+  cmd->add_flag("--correct-output-bias", opts->correct_output_bias,
+                "shift the output bias by the mean output error on the calibration images");
   cmd->add_option("--eta", opts->eta, "steering class threshold η (default 0.1)");
   cmd->add_flag("--no-layers", opts->no_layers, "skip the per-layer SQNR");
   cmd->add_flag("--quiet", opts->quiet, "no progress on stderr");

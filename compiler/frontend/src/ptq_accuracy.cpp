@@ -43,6 +43,7 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
   const double ds = std::fabs(quantized.steering - reference.steering);
   const double dc = std::fabs(quantized.collision - reference.collision);
   steer_abs_ += ds;
+  steer_sum_ += quantized.steering - reference.steering;
   steer_sq_ += ds * ds;
   col_abs_ += dc;
   steer_max_ = std::max(steer_max_, ds);
@@ -76,6 +77,7 @@ AccuracyReport AccuracyMeter::report() const {
     const double n = images_;
     r.steering_mae = steer_abs_ / n;
     r.steering_rmse = std::sqrt(steer_sq_ / n);
+    r.steering_bias = steer_sum_ / n;
     r.collision_mae = col_abs_ / n;
     r.max_steering_error = steer_max_;
     r.max_collision_error = col_max_;

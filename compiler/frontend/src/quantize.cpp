@@ -72,6 +72,26 @@ EstimatorScore score(const ir::Graph& g, RangeEstimator e, const std::vector<for
   return s;
 }
 
+// Shifts the int32 bias of the output layer by the mean error of its raw
+// outputs over the calibration images (in output LSBs), so that the offset
+// the 8-bit layers accumulate does not bias steering and collision.
+void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& images,
+                         const std::vector<std::vector<float>>& reference_raw, const ProgressFn& progress) {
+  WREN_ASSERT(!g.ops.empty() && g.ops.back().type == ir::OpType::linear && g.ops.back().output == g.outputs[0]);
+  ir::Op& fc = g.ops.back();
+  const double scale = g.tensor(fc.output).scale;
+  std::vector<double> err(fc.bias.size(), 0.0);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::vector<ir::TensorData> outputs = run_quantized(g, images[i]);
+    const ir::TensorData& raw = outputs.back();
+    for (std::size_t o = 0; o < err.size(); ++o) err[o] += raw.at(o) * scale - reference_raw[i][o];
+    if (progress) progress("bias correction", static_cast<int>(i + 1), static_cast<int>(images.size()));
+  }
+  for (std::size_t o = 0; o < err.size(); ++o) {
+    fc.bias[o] -= static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) / scale));
+  }
+}
+
 }  // namespace
 
 QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const QuantizeOptions& options,
@@ -103,10 +123,12 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
   // One pass: every activation's magnitude histogram, and the float heads.
   std::vector<MagnitudeHistogram> hist(fg.tensors.size());
   std::vector<HeadValues> reference;
+  std::vector<std::vector<float>> reference_raw;  // the output layer's values
   for (std::size_t i = 0; i < images.size(); ++i) {
     const auto layers = exec.run(normalised_input(images[i], options.input_scale));
     for (std::size_t k = 0; k < fg.ops.size(); ++k) hist[static_cast<std::size_t>(fg.ops[k].output)].add(layers[k]);
     reference.push_back(float_heads(fg, layers));
+    reference_raw.push_back(layers.back());
     if (options.progress) options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
 
@@ -126,6 +148,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
       thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
     }
     ir::Graph g = lower_quantized(fg, thresholds, options.input_scale);
+    if (options.correct_output_bias) correct_output_bias(g, images, reference_raw, options.progress);
     const EstimatorScore s = score(g, e, images, reference, options.progress);
     result.scores.push_back(s);
     if (result.scores.size() == 1 || s.objective() < best_objective) {

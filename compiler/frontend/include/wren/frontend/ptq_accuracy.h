@@ -40,6 +40,7 @@ struct AccuracyReport {
   int images = 0;
   double steering_mae = 0.0;
   double steering_rmse = 0.0;
+  double steering_bias = 0.0;  // mean of quantized − float steering
   double collision_mae = 0.0;
   double max_steering_error = 0.0;
   double max_collision_error = 0.0;
@@ -67,7 +68,7 @@ class AccuracyMeter {
   };
   float eta_;
   int images_ = 0, differ_ = 0;
-  double steer_abs_ = 0.0, steer_sq_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0, col_max_ = 0.0;
+  double steer_abs_ = 0.0, steer_sq_ = 0.0, steer_sum_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0, col_max_ = 0.0;
   std::vector<Layer> layers_;
 };
 

@@ -21,6 +21,8 @@
 // (the t minimising clipping + rounding error over the histogram); `best`
 // quantizes with each and keeps the one whose outputs are closest to the
 // float model on the calibration images (steering RMSE + collision MAE).
+// Optionally the output layer's bias absorbs the mean output error on the
+// calibration images (correct_output_bias, off by default).
 //
 // Errors: Error(io) for unreadable files, Error(invalid_model) naming the
 // node for a model outside the supported patterns, Error(invalid_data) naming
@@ -57,6 +59,11 @@ struct QuantizeOptions {
   double percentile = 99.99;           // for RangeEstimator::percentile
   double input_scale = 1.0 / 255.0;    // network input = pixel * input_scale (manifest "unit")
   perception::CropParams crop;         // camera-size images are cropped as on the AI-deck
+  // Shift the output layer's int32 bias by the mean error of the raw outputs
+  // on the calibration images. Off by default: on PULP-Dronet v2 the
+  // calibration set's offset (+0.014 steering) does not carry over to the
+  // flight frames (measured -0.012 after correction, vs ~0 without).
+  bool correct_output_bias = false;
   ProgressFn progress;                 // optional
 };
 
