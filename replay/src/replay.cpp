@@ -109,7 +109,8 @@ ReplayResult run_replay(const ReplayOptions& o) {
   runtime::ExecOptions exec;
   exec.mode = o.exec_mode;
   exec.cores = o.cores;
-  exec.host_threads = threads;
+  // One thread decodes JPEGs ahead (when there are two or more), the rest run the network.
+  exec.host_threads = threads > 1 ? threads - 1 : 1;
   CnnStep cnn(o.plan, exec);
   const p::PerceptionParams params = load_params(o, cnn);
   PerceptionStep perception_step(params, o.modes);

@@ -81,8 +81,10 @@ TEST_F(Replay, OneRowPerCameraFrameOnEveryFlight) {
   }
 }
 
+// threads 1: decoding inline, network on 1 thread; 2: one decoding worker,
+// network on 1 thread; 3: one decoding worker, network on 2 threads.
 TEST_F(Replay, RowsIdenticalAcrossRunsAndHostThreads) {
-  ScratchDir a("a"), b("b"), c("c");
+  ScratchDir a("a"), b("b"), c("c"), d("d");
   replay::ReplayOptions o = options("O9", a.path());
   replay::run_replay(o);
   o.out_dir = b.path();
@@ -90,10 +92,14 @@ TEST_F(Replay, RowsIdenticalAcrossRunsAndHostThreads) {
   o.out_dir = c.path();
   o.threads = 1;
   replay::run_replay(o);
+  o.out_dir = d.path();
+  o.threads = 3;
+  replay::run_replay(o);
   const std::string first = read_text(a.path() / "commands.csv");
   EXPECT_EQ(lines_of(first).size(), count_jpegs(flight_dir("O9")) + 1);
   EXPECT_EQ(read_text(b.path() / "commands.csv"), first);
   EXPECT_EQ(read_text(c.path() / "commands.csv"), first);
+  EXPECT_EQ(read_text(d.path() / "commands.csv"), first);
 }
 
 // Emulate mode runs the plan tile by tile with 8 emulated cores, ~100x slower

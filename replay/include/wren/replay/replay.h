@@ -49,7 +49,8 @@ struct ReplayOptions {
   bool video = false;
   bool plots = false;
   runtime::ExecMode exec_mode = runtime::ExecMode::fast;
-  int threads = 0;  // host threads in all (executor + decoding); 0 = hardware threads
+  int threads = 0;  // host threads in all: 1 decodes JPEGs ahead when >= 2, the rest run the
+                    // network; 0 = hardware threads
   int cores = 8;    // emulated cluster cores (emulate)
   std::filesystem::path manifest;  // empty: default parameters
   std::size_t max_frames = 0;      // replay only the first N camera frames (0 = all)
