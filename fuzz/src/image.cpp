@@ -1,0 +1,20 @@
+#include "wren/formats/image.h"
+
+#include "checked_error.h"
+#include "wren/fuzz/targets.h"
+
+namespace wren::fuzz {
+
+void image(std::span<const uint8_t> bytes) {
+  // OpenCV picks the decoder from the content, not the extension.
+  const ScratchFile file("image", ".png", bytes);
+  expect_success_or_error([&] {
+    const formats::GrayImage img = formats::load_gray_image(file.path());
+    if (img.pixels.size() !=
+        static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height)) {
+      throw ContractViolation("load_gray_image returned a pixel count that differs from its size");
+    }
+  });
+}
+
+}  // namespace wren::fuzz

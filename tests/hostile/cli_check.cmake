@@ -1,0 +1,25 @@
+# Runs `wren` on a bad file for a CTest case (cmake -P): writes CONTENT (with
+# \n and \xNN escapes) to WORK/hostile_NAME.bad, runs WREN with ARGS (BAD
+# replaced by that file) and checks the exit code EXIT and that stderr is one
+# line.
+set(bad "${WORK}/hostile_${NAME}.bad")
+string(REPLACE "\\n" "\n" text "${CONTENT}")
+string(REGEX MATCHALL "\\\\x[0-9a-fA-F][0-9a-fA-F]" escapes "${text}")
+foreach(esc ${escapes})
+  string(SUBSTRING "${esc}" 2 2 hex)
+  math(EXPR code "0x${hex}")
+  string(ASCII ${code} ch)
+  string(REPLACE "${esc}" "${ch}" text "${text}")
+endforeach()
+file(WRITE "${bad}" "${text}")
+string(REPLACE "BAD" "${bad}" args "${ARGS}")
+execute_process(COMMAND "${WREN}" ${args} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT code EQUAL EXIT)
+  message(FATAL_ERROR "wren ${args}: exit code ${code}, expected ${EXIT}; stderr: ${err}")
+endif()
+string(REGEX MATCHALL "\n" newlines "${err}")
+list(LENGTH newlines lines)
+if(NOT lines EQUAL 1 OR NOT err MATCHES "\n$")
+  message(FATAL_ERROR "wren ${args}: stderr is not exactly one line: '${err}'")
+endif()
+message(STATUS "exit ${code}: ${err}")

@@ -1,0 +1,63 @@
+// Truncated, bit-flipped, oversized and empty image files: Error(invalid_data)
+// on one line (Error(io) only for a missing file).
+#include "wren/formats/image.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "hostile_support.h"
+#include "valid_inputs.h"
+
+namespace wren::hostile {
+namespace {
+
+void load(const std::vector<uint8_t>& b) {
+  (void)formats::load_gray_image(write_temp("image.img", b));
+}
+
+TEST(HostileImage, TheGraySeedsLoad) {
+  for (const auto& seed : fuzz::seed_files("image", source_dir())) {
+    if (seed.name.starts_with("gray")) {
+      EXPECT_FALSE(failure_of([&] { load(seed.bytes); }).has_value()) << seed.name;
+    }
+  }
+}
+
+TEST(HostileImage, EmptyAndMissingFiles) {
+  expect_failure([] { load({}); }, ErrorCode::invalid_data, "image.img");
+  expect_failure([] { (void)formats::load_gray_image("/nonexistent/wren/frame.png"); },
+                 ErrorCode::io, "frame.png");
+}
+
+TEST(HostileImage, ColourIsInvalidData) {
+  for (const auto& seed : fuzz::seed_files("image", source_dir())) {
+    if (seed.name == "colour.png")
+      expect_failure([&] { load(seed.bytes); }, ErrorCode::invalid_data, "grayscale");
+  }
+}
+
+TEST(HostileImage, TruncationsAndBitFlipsAreInvalidDataOrAccepted) {
+  for (const auto& seed : fuzz::seed_files("image", source_dir())) {
+    int rejected = 0;
+    for (const auto& cut : truncations(seed.bytes, 50)) {
+      const auto f = failure_of([&] { load(cut); });
+      if (!f) continue;  // some decoders fill a cut-off tail with zeros
+      ++rejected;
+      EXPECT_EQ(f->code, ErrorCode::invalid_data) << seed.name << ": " << f->message;
+      EXPECT_TRUE(one_line(f->message)) << f->message;
+    }
+    EXPECT_GT(rejected, 0) << seed.name;  // at least the header cuts
+    (void)flips_rejected(seed.bytes, 100, {ErrorCode::invalid_data}, load);
+  }
+}
+
+TEST(HostileImage, OversizedHeaderIsInvalidData) {
+  // A PGM header asking for 2^20 x 2^20 pixels (OpenCV's own limit is 2^30 pixels) with 1 byte of
+  // data.
+  expect_failure([] { load(bytes_of("P5\n1048576 1048576\n255\n\x01")); }, ErrorCode::invalid_data);
+  expect_failure([] { load(bytes_of("P5\n4294967296 2\n255\n\x01")); }, ErrorCode::invalid_data);
+}
+
+}  // namespace
+}  // namespace wren::hostile
