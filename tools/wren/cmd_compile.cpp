@@ -5,14 +5,17 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "commands.h"
 #include "wren/backend/compile.h"
+#include "wren/backend/post_nodes.h"
 #include "wren/backend/report.h"
 #include "wren/backend/target.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
+#include "wren/formats/manifest.h"
 #include "wren/frontend/import.h"
 #include "wren/frontend/quantize.h"
 #include "wren/schema/plan_reader.h"
@@ -22,6 +25,7 @@ namespace {
 
 struct CompileOptions {
   std::string model;
+  std::string manifest;
   std::string output;
   std::string target;
   uint32_t l1_budget = 0;
@@ -39,6 +43,7 @@ ir::Graph load_graph(const CompileOptions& o) {
     } else {
       for (const auto& c : o.calibration) q.calibration.emplace_back(c);
     }
+    if (!o.quiet) q.progress = frontend::stderr_progress();  // "calibrating 12/49"
     return frontend::quantize_onnx(o.model, q);
   }
   frontend::ImportOptions options;
@@ -50,13 +55,32 @@ ir::Graph load_graph(const CompileOptions& o) {
   return frontend::import_onnx(o.model, options);
 }
 
-void run_compile(const CompileOptions& o) {
+void run_compile(CompileOptions o) {
   const auto start = std::chrono::steady_clock::now();
+  // A manifest supplies the model (unless given), its dialect and the
+  // perception post nodes with their parameters.
+  std::optional<formats::ModelManifest> manifest;
+  if (!o.manifest.empty()) {
+    manifest = formats::load_manifest(o.manifest);
+    if (o.model.empty()) o.model = formats::resolve_model_file(*manifest).string();
+    if (o.dialect.empty()) o.dialect = std::string(formats::dialect_name(manifest->dialect));
+  }
+  if (o.model.empty()) fail(ErrorCode::usage, "compile: give MODEL.onnx or --manifest FILE");
   backend::Target target =
       o.target.empty() ? backend::load_default_target() : backend::load_target(o.target);
   if (o.l1_budget != 0) backend::set_l1_budget(target, o.l1_budget);
   const ir::Graph graph = load_graph(o);
-  const backend::CompileResult result = backend::compile_graph(graph, target);
+  backend::CompileResult result = backend::compile_graph(graph, target);
+  if (manifest) {
+    perception::PerceptionParams params = manifest->perception;
+    // Float models: the output quantum comes from calibration, not the manifest.
+    if (!manifest->output_quantum && !graph.outputs.empty() &&
+        graph.tensors[graph.outputs.front()].scale > 0.0) {
+      params.decode.quantum = static_cast<float>(graph.tensors[graph.outputs.front()].scale);
+    }
+    result.plan_bytes = backend::with_post_nodes(result.plan_bytes, params,
+                                                 manifest->fusion_table_file.string());
+  }
   backend::write_plan_file(o.output, result.plan_bytes);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -73,13 +97,16 @@ void run_compile(const CompileOptions& o) {
 void add_compile_command(CLI::App& app) {
   auto opts = std::make_shared<CompileOptions>();
   CLI::App* cmd = app.add_subcommand("compile", "compile an ONNX model into a tiled GAP8 plan");
-  cmd->add_option("model", opts->model, "ONNX model (NEMO, Quantlab or float)")->required();
+  cmd->add_option("model", opts->model,
+                  "ONNX model (NEMO, Quantlab or float; default: the manifest's)");
+  cmd->add_option("--manifest", opts->manifest,
+                  "model manifest (models/*.toml): model, dialect, perception post nodes");
   cmd->add_option("-o,--output", opts->output, "plan file to write")->required();
   cmd->add_option("--target", opts->target,
                   "target description (default models/targets/gap8.toml)");
   cmd->add_option("--l1-budget", opts->l1_budget, "L1 bytes for tiles (default: the target's)");
   cmd->add_option("--dialect", opts->dialect, "nemo, quantlab or float (default: detected)");
-  cmd->add_option("--calibration", opts->calibration,
+  cmd->add_option("--calib,--calibration", opts->calibration,
                   "calibration images or folders (float models)");
   cmd->add_flag("--memory-map", opts->memory_map, "print the L2 memory map");
   cmd->add_flag("-q,--quiet", opts->quiet, "print nothing on success");
