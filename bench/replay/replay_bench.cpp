@@ -22,15 +22,19 @@ namespace fs = std::filesystem;
 
 const fs::path& nemo_plan() {
   static const fs::path plan = [] {
-    const fs::path p = fs::temp_directory_path() / ("wren-replay-bench-" + std::to_string(getpid()) + ".wplan");
-    const wren::ir::Graph g = wren::frontend::import_onnx(wren::find_data("models/nemo-dronet/model_int.onnx"));
-    wren::backend::write_plan_file(p, wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes);
+    const fs::path p =
+        fs::temp_directory_path() / ("wren-replay-bench-" + std::to_string(getpid()) + ".wplan");
+    const wren::ir::Graph g =
+        wren::frontend::import_onnx(wren::find_data("models/nemo-dronet/model_int.onnx"));
+    wren::backend::write_plan_file(
+        p, wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes);
     return p;
   }();
   return plan;
 }
 
-void replay_flight(benchmark::State& state, const std::string& flight, int threads, const std::string& modes) {
+void replay_flight(benchmark::State& state, const std::string& flight, int threads,
+                   const std::string& modes) {
   wren::replay::ReplayOptions o;
   o.plan = nemo_plan();
   o.flight_dir = wren::find_data(fs::path("data/flights") / flight);
@@ -56,11 +60,23 @@ void replay_flight(benchmark::State& state, const std::string& flight, int threa
 
 }  // namespace
 
-BENCHMARK_CAPTURE(replay_flight, O0, std::string("O0"), 2, std::string("fused"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(replay_flight, O9, std::string("O9"), 2, std::string("fused"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(replay_flight, A0, std::string("A0"), 2, std::string("fused"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(replay_flight, R0, std::string("R0"), 2, std::string("fused"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(replay_flight, R0_all_modes, std::string("R0"), 2, std::string("all"))->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(replay_flight, R0_1_thread, std::string("R0"), 1, std::string("fused"))->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, O0, std::string("O0"), 2, std::string("fused"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, O9, std::string("O9"), 2, std::string("fused"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, A0, std::string("A0"), 2, std::string("fused"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, R0, std::string("R0"), 2, std::string("fused"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, R0_all_modes, std::string("R0"), 2, std::string("all"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(replay_flight, R0_1_thread, std::string("R0"), 1, std::string("fused"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

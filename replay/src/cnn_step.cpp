@@ -8,10 +8,12 @@ CnnStep::CnnStep(const std::filesystem::path& plan_file, const runtime::ExecOpti
     : executor_(plan_file, options) {
   const runtime::BoundTensor& in = executor_.input_tensor();
   if (in.c != 1 || in.dtype != kernels::DType::u8) {
-    fail(ErrorCode::invalid_plan, "{}: the plan's input {} is {}x{}x{} {}, expected a u8 grayscale image",
+    fail(ErrorCode::invalid_plan,
+         "{}: the plan's input {} is {}x{}x{} {}, expected a u8 grayscale image",
          plan_file.string(), in.name, in.h, in.w, in.c, kernels::dtype_name(in.dtype));
   }
-  if (executor_.plan().outputs.empty()) fail(ErrorCode::invalid_plan, "{}: the plan has no output", plan_file.string());
+  if (executor_.plan().outputs.empty())
+    fail(ErrorCode::invalid_plan, "{}: the plan has no output", plan_file.string());
 }
 
 std::span<const int32_t> CnnStep::run(std::span<const uint8_t> input) {

@@ -4,7 +4,8 @@
 
 namespace wren::replay {
 
-DecodePipeline::DecodePipeline(std::span<const CameraFrame> frames, const perception::CropParams& crop,
+DecodePipeline::DecodePipeline(std::span<const CameraFrame> frames,
+                               const perception::CropParams& crop,
                                const DecodePipelineOptions& options)
     : frames_(frames), crop_(crop), options_(options) {
   WREN_ASSERT(options_.depth >= 1 && options_.workers >= 0);

@@ -27,12 +27,12 @@ int64_t image_timestamp_ms(const fs::path& file) {
   const std::string stem = file.stem().string();
   int64_t t = 0;
   const char* end = stem.data() + stem.size();
-  const bool digits =
-      !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const bool digits = !stem.empty() && std::all_of(stem.begin(), stem.end(),
+                                                   [](char c) { return c >= '0' && c <= '9'; });
   const auto [ptr, ec] = std::from_chars(stem.data(), end, t);
   if (!is_jpeg_extension(file.extension().string()) || !digits || ec != std::errc() || ptr != end) {
-    fail(ErrorCode::invalid_data, "{}: expected a camera image named <timestamp_ms>.jpeg (digits only)",
-         file.string());
+    fail(ErrorCode::invalid_data,
+         "{}: expected a camera image named <timestamp_ms>.jpeg (digits only)", file.string());
   }
   return t;
 }
@@ -55,7 +55,8 @@ std::vector<CameraFrame> list_camera_frames(const fs::path& images_dir) {
     f.image = p;
     frames.push_back(std::move(f));
   }
-  if (frames.empty()) fail(ErrorCode::invalid_data, "{}: no camera image (<t>.jpeg)", images_dir.string());
+  if (frames.empty())
+    fail(ErrorCode::invalid_data, "{}: no camera image (<t>.jpeg)", images_dir.string());
   std::sort(frames.begin(), frames.end(), [](const CameraFrame& a, const CameraFrame& b) {
     return a.timestamp_ms != b.timestamp_ms ? a.timestamp_ms < b.timestamp_ms : a.image < b.image;
   });
@@ -81,7 +82,8 @@ Flight read_flight(const fs::path& dir) {
   flight.dir = dir;
   const fs::path tof_file = dir / "state_ToF.csv";
   if (!fs::is_regular_file(tof_file, ec)) {
-    fail(ErrorCode::io, "{}: no such file (a flight holds the ToF log state_ToF.csv)", tof_file.string());
+    fail(ErrorCode::io, "{}: no such file (a flight holds the ToF log state_ToF.csv)",
+         tof_file.string());
   }
   flight.camera = list_camera_frames(dir / "images");
   flight.tof = formats::read_tof_csv(tof_file);
@@ -90,12 +92,12 @@ Flight read_flight(const fs::path& dir) {
   return flight;
 }
 
-void decode_camera_frame(const fs::path& image, const perception::CropParams& crop, bool keep_camera,
-                         DecodedFrame& out) {
+void decode_camera_frame(const fs::path& image, const perception::CropParams& crop,
+                         bool keep_camera, DecodedFrame& out) {
   formats::GrayImage img = formats::load_gray_image(image);
   if (img.width != crop.camera_width || img.height != crop.camera_height) {
-    fail(ErrorCode::invalid_data, "{}: camera image is {}x{}, expected {}x{}", image.string(), img.width,
-         img.height, crop.camera_width, crop.camera_height);
+    fail(ErrorCode::invalid_data, "{}: camera image is {}x{}, expected {}x{}", image.string(),
+         img.width, img.height, crop.camera_width, crop.camera_height);
   }
   out.width = img.width;
   out.height = img.height;

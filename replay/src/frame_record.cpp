@@ -11,7 +11,8 @@ std::string_view decision_name(Decision d) {
   return "?";
 }
 
-Decision decide(const perception::PerceptionOutput& out, const perception::PerceptionParams& params) {
+Decision decide(const perception::PerceptionOutput& out,
+                const perception::PerceptionParams& params) {
   const float band = params.fusion.eta * params.control.max_yaw_rate_dps;
   if (out.yaw_rate_dps > band) return Decision::left;
   if (out.yaw_rate_dps < -band) return Decision::right;

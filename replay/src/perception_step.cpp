@@ -17,7 +17,8 @@ PerceptionStep::PerceptionStep(const perception::PerceptionParams& params,
   states_.resize(modes_.size());
 }
 
-void PerceptionStep::run(std::span<const int32_t> raw, const perception::ToFFrame& tof, PerceptionStepResult& out) {
+void PerceptionStep::run(std::span<const int32_t> raw, const perception::ToFFrame& tof,
+                         PerceptionStepResult& out) {
   out.cnn = perception::decode_outputs(raw, params_.decode);
   out.modes.resize(modes_.size());
   for (std::size_t i = 0; i < modes_.size(); ++i) {

@@ -49,7 +49,7 @@ struct Panel {
   std::string y_label;
   double y_min = 0, y_max = 1;
   std::vector<double> y_ticks;
-  std::vector<std::string> y_tick_labels;  // empty: numbers
+  std::vector<std::string> y_tick_labels;              // empty: numbers
   std::vector<std::pair<double, std::string>> guides;  // dashed horizontal lines
   std::vector<Series> series;
 };
@@ -87,9 +87,12 @@ void dashed_hline(cv::Mat& img, int x0, int x1, int y, const cv::Scalar& colour)
   for (int x = x0; x < x1; x += 12) cv::line(img, {x, y}, {std::min(x + 6, x1), y}, colour, 1);
 }
 
-void draw_panel(cv::Mat& img, const Panel& panel, const cv::Rect& area, const std::vector<double>& t_s,
-                const std::vector<double>& x_ticks, double t_max, bool last) {
-  auto px = [&](double t) { return area.x + static_cast<int>(std::lround(t / t_max * (area.width - 1))); };
+void draw_panel(cv::Mat& img, const Panel& panel, const cv::Rect& area,
+                const std::vector<double>& t_s, const std::vector<double>& x_ticks, double t_max,
+                bool last) {
+  auto px = [&](double t) {
+    return area.x + static_cast<int>(std::lround(t / t_max * (area.width - 1)));
+  };
   auto py = [&](double y) {
     const double f = (y - panel.y_min) / (panel.y_max - panel.y_min);
     return area.y + area.height - 1 - static_cast<int>(std::lround(f * (area.height - 1)));
@@ -111,15 +114,16 @@ void draw_panel(cv::Mat& img, const Panel& panel, const cv::Rect& area, const st
     const double v = panel.y_ticks[i];
     cv::line(img, {area.x, py(v)}, {area.x + area.width, py(v)}, kGrid, 1);
     cv::line(img, {area.x - 6, py(v)}, {area.x, py(v)}, kAxis, 1);
-    const std::string s = panel.y_tick_labels.empty() ? tick_label(v, y_step) : panel.y_tick_labels[i];
+    const std::string s =
+        panel.y_tick_labels.empty() ? tick_label(v, y_step) : panel.y_tick_labels[i];
     int base = 0;
     const cv::Size ts = cv::getTextSize(s, kFont, 0.5, 1, &base);
     text(img, s, {area.x - 10 - ts.width, py(v) + ts.height / 2}, 0.5, kAxis);
   }
   for (const auto& [y, label] : panel.guides) {
     dashed_hline(img, area.x, area.x + area.width, py(y), cv::Scalar(120, 120, 120));
-    text(img, label, {area.x + area.width - 8 - 9 * static_cast<int>(label.size()), py(y) - 5}, 0.45,
-         cv::Scalar(110, 110, 110));
+    text(img, label, {area.x + area.width - 8 - 9 * static_cast<int>(label.size()), py(y) - 5},
+         0.45, cv::Scalar(110, 110, 110));
   }
   cv::rectangle(img, area, kAxis, 1);
   text(img, panel.title, {area.x, area.y - 10}, 0.62, kBlack, 1);
@@ -133,7 +137,8 @@ void draw_panel(cv::Mat& img, const Panel& panel, const cv::Rect& area, const st
     cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int x = 12;
     const int y = std::max(0, area.y + area.height / 2 - rotated.rows / 2);
-    if (y + rotated.rows <= img.rows) rotated.copyTo(img(cv::Rect(x, y, rotated.cols, rotated.rows)));
+    if (y + rotated.rows <= img.rows)
+      rotated.copyTo(img(cv::Rect(x, y, rotated.cols, rotated.rows)));
   }
   // Series, clipped to the panel.
   cv::Mat roi = img(area);
@@ -170,7 +175,8 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
                          const std::vector<p::PerceptionMode>& modes) {
   WREN_ASSERT(!records.empty());
   std::vector<double> t_s;
-  for (const FrameRecord& r : records) t_s.push_back((r.timestamp_ms - records.front().timestamp_ms) / 1000.0);
+  for (const FrameRecord& r : records)
+    t_s.push_back((r.timestamp_ms - records.front().timestamp_ms) / 1000.0);
   const double t_max = std::max(t_s.back(), 1e-3);
 
   auto series_of = [&](auto value) {
@@ -184,8 +190,14 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
 
   std::vector<Panel> panels;
   {
-    Panel pn{"CNN steering (positive = left); dashed: +-eta, the fusion's straight band", "steering", -1.05, 1.05,
-             ticks(-1, 1, 4), {}, {{eta, "+eta"}, {-eta, "-eta"}}, {}};
+    Panel pn{"CNN steering (positive = left); dashed: +-eta, the fusion's straight band",
+             "steering",
+             -1.05,
+             1.05,
+             ticks(-1, 1, 4),
+             {},
+             {{eta, "+eta"}, {-eta, "-eta"}},
+             {}};
     pn.series.push_back({"steering", cv::Scalar(120, 50, 120), series_of([](const FrameRecord& r) {
                            return static_cast<double>(r.cnn.steering);
                          })});
@@ -199,8 +211,14 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
     panels.push_back(pn);
   }
   {
-    Panel pn{"ToF free column x_dmax (0-2 left, 3-4 straight, 5-7 right)", "x_dmax", -0.4, 7.4,
-             {0, 1, 2, 3, 4, 5, 6, 7}, {}, {{2.5, ""}, {4.5, ""}}, {}};
+    Panel pn{"ToF free column x_dmax (0-2 left, 3-4 straight, 5-7 right)",
+             "x_dmax",
+             -0.4,
+             7.4,
+             {0, 1, 2, 3, 4, 5, 6, 7},
+             {},
+             {{2.5, ""}, {4.5, ""}},
+             {}};
     std::size_t k = modes.size();
     for (std::size_t i = 0; i < modes.size(); ++i) {
       if (modes[i] != p::PerceptionMode::global) k = i;
@@ -212,20 +230,37 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
     panels.push_back(pn);
   }
   {
-    Panel pn{"yaw rate command (positive = left)", "yaw rate (deg/s)", -yaw_t * 1.1, yaw_t * 1.1,
-             ticks(-yaw_t, yaw_t, 4), {}, {}, {}};
+    Panel pn{"yaw rate command (positive = left)",
+             "yaw rate (deg/s)",
+             -yaw_t * 1.1,
+             yaw_t * 1.1,
+             ticks(-yaw_t, yaw_t, 4),
+             {},
+             {},
+             {}};
     for (std::size_t i = 0; i < modes.size(); ++i) {
       pn.series.push_back({std::string(p::mode_name(modes[i])), mode_colour(modes[i]),
-                           series_of([i](const FrameRecord& r) { return static_cast<double>(r.modes[i].yaw_rate_dps); }),
+                           series_of([i](const FrameRecord& r) {
+                             return static_cast<double>(r.modes[i].yaw_rate_dps);
+                           }),
                            static_cast<int>(2 * (modes.size() - i))});
     }
     panels.push_back(pn);
   }
   {
-    Panel pn{"forward speed command", "forward (m/s)", -v_t * 0.04, v_t * 1.08, ticks(0, v_t, 5), {}, {}, {}};
+    Panel pn{"forward speed command",
+             "forward (m/s)",
+             -v_t * 0.04,
+             v_t * 1.08,
+             ticks(0, v_t, 5),
+             {},
+             {},
+             {}};
     for (std::size_t i = 0; i < modes.size(); ++i) {
       pn.series.push_back({std::string(p::mode_name(modes[i])), mode_colour(modes[i]),
-                           series_of([i](const FrameRecord& r) { return static_cast<double>(r.modes[i].forward_mps); }),
+                           series_of([i](const FrameRecord& r) {
+                             return static_cast<double>(r.modes[i].forward_mps);
+                           }),
                            static_cast<int>(2 * (modes.size() - i))});
     }
     panels.push_back(pn);
@@ -236,8 +271,8 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
   text(img, title, {kLeft, 36}, 0.85, kBlack, 2);
   const std::vector<double> x_ticks = ticks(0, t_max, 12);
   for (std::size_t i = 0; i < panels.size(); ++i) {
-    const cv::Rect area(kLeft, kTop + static_cast<int>(i) * (kPanelHeight + kGap) + 10, kWidth - kLeft - kRight,
-                        kPanelHeight);
+    const cv::Rect area(kLeft, kTop + static_cast<int>(i) * (kPanelHeight + kGap) + 10,
+                        kWidth - kLeft - kRight, kPanelHeight);
     draw_panel(img, panels[i], area, t_s, x_ticks, t_max, i + 1 == panels.size());
   }
   const std::string x_label = "time since the first camera frame (s)";
@@ -246,7 +281,8 @@ void write_commands_plot(const std::filesystem::path& png, const std::string& ti
   text(img, x_label, {kLeft + (kWidth - kLeft - kRight - ts.width) / 2, height - 8}, 0.6, kBlack);
 
   std::vector<uchar> bytes;
-  if (!cv::imencode(".png", img, bytes)) fail(ErrorCode::io, "{}: cannot encode the plot as PNG", png.string());
+  if (!cv::imencode(".png", img, bytes))
+    fail(ErrorCode::io, "{}: cannot encode the plot as PNG", png.string());
   write_file_atomic(png, std::as_bytes(std::span(bytes)));
 }
 

@@ -21,8 +21,8 @@ void ProgressBar::draw(std::size_t done) {
   if (tty_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(kWidth * done / total_);
-    fmt::print(stream_, "\r{} [{}{}] {}/{} frames  {:.0f} frames/s ", label_, std::string(filled, '#'),
-               std::string(kWidth - filled, '.'), done, total_, fps);
+    fmt::print(stream_, "\r{} [{}{}] {}/{} frames  {:.0f} frames/s ", label_,
+               std::string(filled, '#'), std::string(kWidth - filled, '.'), done, total_, fps);
   } else {
     fmt::print(stream_, "{}: {}/{} frames ({:.0f} frames/s)\n", label_, done, total_, fps);
   }

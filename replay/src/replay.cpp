@@ -36,7 +36,9 @@ class TempDir {
     std::error_code ec;
     fs::remove_all(path_, ec);
     fs::create_directories(path_, ec);
-    if (ec) fail(ErrorCode::io, "{}: cannot create the temporary output folder: {}", path_.string(), ec.message());
+    if (ec)
+      fail(ErrorCode::io, "{}: cannot create the temporary output folder: {}", path_.string(),
+           ec.message());
   }
   ~TempDir() {
     std::error_code ec;
@@ -66,15 +68,17 @@ p::PerceptionParams load_params(const ReplayOptions& o, const CnnStep& cnn) {
   params.decode = cnn.decode_params(*quantum);
   if (params.crop.width != cnn.input_width() || params.crop.height != cnn.input_height()) {
     fail(ErrorCode::invalid_config, "{}: crop {}x{} but the plan {} takes {}x{}",
-         o.manifest.empty() ? std::string("default parameters") : o.manifest.string(), params.crop.width,
-         params.crop.height, o.plan.string(), cnn.input_width(), cnn.input_height());
+         o.manifest.empty() ? std::string("default parameters") : o.manifest.string(),
+         params.crop.width, params.crop.height, o.plan.string(), cnn.input_width(),
+         cnn.input_height());
   }
   return params;
 }
 
 double camera_fps(const std::vector<CameraFrame>& frames) {
   if (frames.size() < 2) return 1.0;
-  const double span_s = static_cast<double>(frames.back().timestamp_ms - frames.front().timestamp_ms) / 1000.0;
+  const double span_s =
+      static_cast<double>(frames.back().timestamp_ms - frames.front().timestamp_ms) / 1000.0;
   const double fps = span_s > 0 ? static_cast<double>(frames.size() - 1) / span_s : 1.0;
   return std::clamp(fps, 1.0, 60.0);
 }
@@ -82,7 +86,8 @@ double camera_fps(const std::vector<CameraFrame>& frames) {
 void move_into_place(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::rename(from, to, ec);
-  if (ec) fail(ErrorCode::io, "{}: cannot move the output into place: {}", to.string(), ec.message());
+  if (ec)
+    fail(ErrorCode::io, "{}: cannot move the output into place: {}", to.string(), ec.message());
 }
 
 }  // namespace
@@ -117,7 +122,9 @@ ReplayResult run_replay(const ReplayOptions& o) {
 
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
-  if (ec) fail(ErrorCode::io, "{}: cannot create the output folder: {}", o.out_dir.string(), ec.message());
+  if (ec)
+    fail(ErrorCode::io, "{}: cannot create the output folder: {}", o.out_dir.string(),
+         ec.message());
   TempDir tmp(o.out_dir / fmt::format(".replay-tmp-{}", getpid()));
 
   const std::string flight_name = fs::weakly_canonical(flight.dir).filename().string();
@@ -129,7 +136,8 @@ ReplayResult run_replay(const ReplayOptions& o) {
   std::size_t raw_values = 0;  // the plan's outputs, concatenated as RunResult::outputs
   for (int t : cnn.executor().plan().outputs) {
     const runtime::BoundTensor& out = cnn.executor().plan().tensors[static_cast<std::size_t>(t)];
-    raw_values += static_cast<std::size_t>(out.h) * static_cast<std::size_t>(out.w) * static_cast<std::size_t>(out.c);
+    raw_values += static_cast<std::size_t>(out.h) * static_cast<std::size_t>(out.w) *
+                  static_cast<std::size_t>(out.c);
   }
   std::string csv = commands_csv_header(raw_values, params.decode.steering_index,
                                         params.decode.collision_index, o.modes);
@@ -163,13 +171,14 @@ ReplayResult run_replay(const ReplayOptions& o) {
   if (video) video->close();
   result.summary = summarise(result.records, params, o.modes);
   result.summary.flight = flight_name;
-  result.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   write_file_atomic(tmp.path() / "commands.csv", csv);
   if (o.plots) {
     write_commands_plot(tmp.path() / "commands.png",
-                        fmt::format("{}: commands over time ({} camera frames, plan {})", flight_name,
-                                    result.records.size(), o.plan.filename().string()),
+                        fmt::format("{}: commands over time ({} camera frames, plan {})",
+                                    flight_name, result.records.size(), o.plan.filename().string()),
                         result.records, params, o.modes);
   }
   write_file_atomic(tmp.path() / "summary.txt", format_summary(result.summary));

@@ -84,9 +84,10 @@ struct AnnotatedVideo::Impl {
 
   void layout() {
     const p::CropParams& crop = params.crop;
-    camera_rect = {kMargin, kTitleBand, crop.camera_width * kCameraScale, crop.camera_height * kCameraScale};
-    tof_rect = {camera_rect.x + camera_rect.width + 2 * kMargin + 10, kTitleBand + 22, kCell * p::kToFCols,
-                kCell * p::kToFRows};
+    camera_rect = {kMargin, kTitleBand, crop.camera_width * kCameraScale,
+                   crop.camera_height * kCameraScale};
+    tof_rect = {camera_rect.x + camera_rect.width + 2 * kMargin + 10, kTitleBand + 22,
+                kCell * p::kToFCols, kCell * p::kToFRows};
     legend_y = tof_rect.y + tof_rect.height + 30;
     modes_y = std::max(camera_rect.y + camera_rect.height + 58, legend_y + 56);
     const int width = tof_rect.x + tof_rect.width + kMargin + 24;
@@ -116,16 +117,17 @@ struct AnnotatedVideo::Impl {
     const cv::Point tip(base.x - static_cast<int>(std::lround(yaw * 150)),
                         base.y - static_cast<int>(std::lround(fwd * 150)) - 18);
     cv::arrowedLine(canvas, base, tip, cv::Scalar(0, 0, 0), 7, cv::LINE_AA, 0, 0.2);
-    cv::arrowedLine(canvas, base, tip, mode_colour(modes.front()), 4,
-                    cv::LINE_AA, 0, 0.2);
-    const std::string cnn = fmt::format("CNN: steering {:+.3f}  p_col {:.3f}", r.cnn.steering, r.cnn.collision);
+    cv::arrowedLine(canvas, base, tip, mode_colour(modes.front()), 4, cv::LINE_AA, 0, 0.2);
+    const std::string cnn =
+        fmt::format("CNN: steering {:+.3f}  p_col {:.3f}", r.cnn.steering, r.cnn.collision);
     text(canvas, cnn, {camera_rect.x, camera_rect.y + camera_rect.height + 28}, 0.6, kWhite, 1);
   }
 
   void draw_tof(const p::ToFFrame& tof, const FrameRecord& r) {
     const p::LocalPerception lp = p::local_perception(tof, params.local);
     const int32_t max_mm = params.local.max_range_mm;
-    text(canvas, fmt::format("ToF 8x8 (mm)   d_C = {} mm", lp.d_c_mm), {tof_rect.x, tof_rect.y - 8}, 0.55, kWhite);
+    text(canvas, fmt::format("ToF 8x8 (mm)   d_C = {} mm", lp.d_c_mm), {tof_rect.x, tof_rect.y - 8},
+         0.55, kWhite);
     for (int row = 0; row < p::kToFRows; ++row) {
       for (int col = 0; col < p::kToFCols; ++col) {
         const p::ToFZone& z = tof.zones[static_cast<std::size_t>(row * p::kToFCols + col)];
@@ -141,31 +143,36 @@ struct AnnotatedVideo::Impl {
         } else {
           // Invalid zone: grey, crossed out (the policy's value is used).
           cv::rectangle(canvas, cell, cv::Scalar(70, 70, 70), cv::FILLED);
-          cv::line(canvas, cell.tl() + cv::Point(8, 8), cell.br() - cv::Point(8, 8), kGray, 2, cv::LINE_AA);
-          cv::line(canvas, {cell.x + kCell - 8, cell.y + 8}, {cell.x + 8, cell.y + kCell - 8}, kGray, 2,
+          cv::line(canvas, cell.tl() + cv::Point(8, 8), cell.br() - cv::Point(8, 8), kGray, 2,
                    cv::LINE_AA);
+          cv::line(canvas, {cell.x + kCell - 8, cell.y + 8}, {cell.x + 8, cell.y + kCell - 8},
+                   kGray, 2, cv::LINE_AA);
         }
         cv::rectangle(canvas, cell, cv::Scalar(20, 20, 20), 1);
       }
     }
     // d_C zones (rows and columns 3-4) and the chosen column.
-    cv::rectangle(canvas, cv::Rect(tof_rect.x + 3 * kCell, tof_rect.y + 3 * kCell, 2 * kCell, 2 * kCell),
+    cv::rectangle(canvas,
+                  cv::Rect(tof_rect.x + 3 * kCell, tof_rect.y + 3 * kCell, 2 * kCell, 2 * kCell),
                   kCentreColour, 2);
     if (lp.x_dmax >= 0) {
       const cv::Rect column(tof_rect.x + lp.x_dmax * kCell, tof_rect.y, kCell, tof_rect.height);
       cv::rectangle(canvas, column, cv::Scalar(0, 0, 0), 5);
       cv::rectangle(canvas, column, kColumnColour, 3);
       const cv::Point marker(column.x + kCell / 2, tof_rect.y + tof_rect.height + 4);
-      cv::drawMarker(canvas, marker + cv::Point(0, 6), kColumnColour, cv::MARKER_TRIANGLE_UP, 14, 2);
+      cv::drawMarker(canvas, marker + cv::Point(0, 6), kColumnColour, cv::MARKER_TRIANGLE_UP, 14,
+                     2);
     }
     text(canvas,
-         fmt::format("x_dmax = {} ({})   valid zones {}", lp.x_dmax, p::direction_name(lp.x_class), lp.valid_zones),
+         fmt::format("x_dmax = {} ({})   valid zones {}", lp.x_dmax, p::direction_name(lp.x_class),
+                     lp.valid_zones),
          {tof_rect.x, tof_rect.y + tof_rect.height + 28}, 0.5, kWhite);
     // Colour bar: near (red) to far (blue), with the invalid-zone swatch.
     const int bar_w = tof_rect.width - 90;
     for (int x = 0; x < bar_w; ++x) {
       const int32_t mm = static_cast<int32_t>(static_cast<int64_t>(max_mm) * x / (bar_w - 1));
-      cv::line(canvas, {tof_rect.x + x, legend_y + 8}, {tof_rect.x + x, legend_y + 20}, distance_colour(mm, max_mm));
+      cv::line(canvas, {tof_rect.x + x, legend_y + 8}, {tof_rect.x + x, legend_y + 20},
+               distance_colour(mm, max_mm));
     }
     for (int m = 0; m <= max_mm; m += 1000) {
       const int x = tof_rect.x + static_cast<int>(static_cast<int64_t>(bar_w - 1) * m / max_mm);
@@ -206,17 +213,20 @@ struct AnnotatedVideo::Impl {
       const int bw = 180;
       const double fwd = std::clamp(o.forward_mps / params.control.target_speed_mps, 0.0f, 1.0f);
       cv::rectangle(canvas, cv::Rect(bx, y + 12, bw, 24), kGray, 1);
-      cv::rectangle(canvas, cv::Rect(bx, y + 12, static_cast<int>(std::lround(fwd * bw)), 24), colour, cv::FILLED);
+      cv::rectangle(canvas, cv::Rect(bx, y + 12, static_cast<int>(std::lround(fwd * bw)), 24),
+                    colour, cv::FILLED);
       const Decision d = decide(o, params);
       const std::string s =
-          fmt::format("yaw {:+6.1f} deg/s   forward {:.2f} m/s   1_a={}   {}{}", o.yaw_rate_dps, o.forward_mps,
-                      o.agreement, decision_name(d), is_stop(o) ? ", STOP" : "");
-      text(canvas, s, {bx + bw + 16, y + 30}, 0.55, is_stop(o) ? cv::Scalar(90, 90, 255) : kWhite, 1);
+          fmt::format("yaw {:+6.1f} deg/s   forward {:.2f} m/s   1_a={}   {}{}", o.yaw_rate_dps,
+                      o.forward_mps, o.agreement, decision_name(d), is_stop(o) ? ", STOP" : "");
+      text(canvas, s, {bx + bw + 16, y + 30}, 0.55, is_stop(o) ? cv::Scalar(90, 90, 255) : kWhite,
+           1);
     }
   }
 };
 
-AnnotatedVideo::AnnotatedVideo(const std::filesystem::path& file, double fps, const p::PerceptionParams& params,
+AnnotatedVideo::AnnotatedVideo(const std::filesystem::path& file, double fps,
+                               const p::PerceptionParams& params,
                                const std::vector<p::PerceptionMode>& modes)
     : impl_(std::make_unique<Impl>()) {
   impl_->file = file;
@@ -241,14 +251,14 @@ AnnotatedVideo::AnnotatedVideo(const std::filesystem::path& file, double fps, co
 
 AnnotatedVideo::~AnnotatedVideo() = default;
 
-void AnnotatedVideo::add(const DecodedFrame& frame, const p::ToFFrame& tof, const FrameRecord& record,
-                         const VideoFrameInfo& info) {
+void AnnotatedVideo::add(const DecodedFrame& frame, const p::ToFFrame& tof,
+                         const FrameRecord& record, const VideoFrameInfo& info) {
   WREN_ASSERT(!frame.camera.empty() && record.modes.size() == impl_->modes.size());
   Impl& v = *impl_;
   v.canvas.setTo(kBackground);
   text(v.canvas,
-       fmt::format("{}   frame {}/{}   camera t = {} ms   ToF t = {} ms ({:+} ms)", info.title, info.index + 1,
-                   info.count, record.timestamp_ms, record.tof_timestamp_ms,
+       fmt::format("{}   frame {}/{}   camera t = {} ms   ToF t = {} ms ({:+} ms)", info.title,
+                   info.index + 1, info.count, record.timestamp_ms, record.tof_timestamp_ms,
                    record.tof_timestamp_ms - record.timestamp_ms),
        {kMargin, 27}, 0.65, kWhite, 1);
   v.draw_camera(frame, record);
@@ -260,12 +270,17 @@ void AnnotatedVideo::add(const DecodedFrame& frame, const p::ToFFrame& tof, cons
 void AnnotatedVideo::close() {
   if (impl_->writer.isOpened()) impl_->writer.release();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(impl_->file, ec) || std::filesystem::file_size(impl_->file, ec) == 0) {
+  if (!std::filesystem::is_regular_file(impl_->file, ec) ||
+      std::filesystem::file_size(impl_->file, ec) == 0) {
     fail(ErrorCode::io, "{}: the video writer produced no file", impl_->file.string());
   }
 }
 
-int AnnotatedVideo::width() const { return impl_->size.width; }
-int AnnotatedVideo::height() const { return impl_->size.height; }
+int AnnotatedVideo::width() const {
+  return impl_->size.width;
+}
+int AnnotatedVideo::height() const {
+  return impl_->size.height;
+}
 
 }  // namespace wren::replay

@@ -1,4 +1,6 @@
 // Flight folder reading, camera/ToF pairing and camera frame decoding.
+#include "wren/replay/flight.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "replay_test_support.h"
-#include "wren/replay/flight.h"
+#include "wren/replay/decode_pipeline.h"
 
 namespace wren::replay_test {
 namespace {
@@ -29,7 +31,8 @@ std::vector<std::size_t> pair(const std::vector<int64_t>& camera, const std::vec
 }
 
 TEST(Pairing, NearestInTime) {
-  EXPECT_EQ(pair({140, 160, 200, 201, 299}, {100, 200, 300}), (std::vector<std::size_t>{0, 1, 1, 1, 2}));
+  EXPECT_EQ(pair({140, 160, 200, 201, 299}, {100, 200, 300}),
+            (std::vector<std::size_t>{0, 1, 1, 1, 2}));
 }
 
 TEST(Pairing, TiesGoToTheEarlierToFFrame) {
@@ -58,7 +61,8 @@ TEST(Flights, EveryImageListedInTimeOrderAndPairedWithTheNearestToFFrame) {
     SCOPED_TRACE(name);
     const fs::path dir = flight_dir(name);
     std::vector<int64_t> stems;
-    for (const auto& e : fs::directory_iterator(dir / "images")) stems.push_back(std::stoll(e.path().stem().string()));
+    for (const auto& e : fs::directory_iterator(dir / "images"))
+      stems.push_back(std::stoll(e.path().stem().string()));
     std::sort(stems.begin(), stems.end());
     const replay::Flight f = replay::read_flight(dir);
     ASSERT_EQ(f.camera.size(), stems.size());
@@ -66,14 +70,16 @@ TEST(Flights, EveryImageListedInTimeOrderAndPairedWithTheNearestToFFrame) {
     for (std::size_t i = 0; i < stems.size(); ++i) {
       EXPECT_EQ(f.camera[i].timestamp_ms, stems[i]);
       EXPECT_EQ(f.camera[i].image.filename().string(), std::to_string(stems[i]) + ".jpeg");
-      EXPECT_EQ(f.camera[i].tof_index, brute_nearest(f.tof, stems[i])) << "camera frame " << stems[i];
+      EXPECT_EQ(f.camera[i].tof_index, brute_nearest(f.tof, stems[i]))
+          << "camera frame " << stems[i];
     }
   }
 }
 
 // A synthetic flight: `images` files (contents: a copy of a real frame) and
 // a ToF log of one frame with all zones invalid.
-void make_flight(const fs::path& dir, const std::vector<std::string>& images, bool with_tof = true) {
+void make_flight(const fs::path& dir, const std::vector<std::string>& images,
+                 bool with_tof = true) {
   fs::create_directories(dir / "images");
   const fs::path real = replay::read_flight(flight_dir("O0")).camera.front().image;
   for (const std::string& n : images) fs::copy_file(real, dir / "images" / n);
@@ -119,7 +125,8 @@ TEST(FlightErrors, MissingFolderImagesOrToFLog) {
 }
 
 TEST(FlightErrors, NonNumericOrDuplicateImageNames) {
-  for (const std::string bad : {"abc.jpeg", "12a.jpeg", "-5.jpeg", "1.5.jpeg", "77.png", "99999999999999999999.jpeg"}) {
+  for (const std::string bad :
+       {"abc.jpeg", "12a.jpeg", "-5.jpeg", "1.5.jpeg", "77.png", "99999999999999999999.jpeg"}) {
     SCOPED_TRACE(bad);
     ScratchDir tmp("names");
     make_flight(tmp.path(), {"10.jpeg", bad});
@@ -146,14 +153,41 @@ TEST(FlightErrors, UnreadableOrWrongSizeJpeg) {
   const perception::CropParams crop;
   replay::DecodedFrame out;
   write_text(tmp.path() / "5.jpeg", "not a jpeg at all");
-  expect_error([&] { replay::decode_camera_frame(tmp.path() / "5.jpeg", crop, false, out); }, ErrorCode::invalid_data,
-               "5.jpeg");
+  expect_error([&] { replay::decode_camera_frame(tmp.path() / "5.jpeg", crop, false, out); },
+               ErrorCode::invalid_data, "5.jpeg");
   cv::imwrite((tmp.path() / "6.jpeg").string(), cv::Mat(100, 120, CV_8UC1, cv::Scalar(7)));
-  expect_error([&] { replay::decode_camera_frame(tmp.path() / "6.jpeg", crop, false, out); }, ErrorCode::invalid_data,
-               "6.jpeg");
+  expect_error([&] { replay::decode_camera_frame(tmp.path() / "6.jpeg", crop, false, out); },
+               ErrorCode::invalid_data, "6.jpeg");
   cv::imwrite((tmp.path() / "7.jpeg").string(), cv::Mat(244, 324, CV_8UC3, cv::Scalar(7, 8, 9)));
-  expect_error([&] { replay::decode_camera_frame(tmp.path() / "7.jpeg", crop, false, out); }, ErrorCode::invalid_data,
-               "7.jpeg");
+  expect_error([&] { replay::decode_camera_frame(tmp.path() / "7.jpeg", crop, false, out); },
+               ErrorCode::invalid_data, "7.jpeg");
+}
+
+// Frames come out in order with the same bytes for any number of workers and
+// depth; a broken frame's error surfaces exactly at that frame.
+TEST(DecodePipeline, OrderAndErrorsIndependentOfWorkers) {
+  const replay::Flight f = replay::read_flight(flight_dir("R0"));
+  std::vector<CameraFrame> frames(f.camera.begin(), f.camera.begin() + 40);
+  ScratchDir tmp("pipe");
+  write_text(tmp.path() / "bad.jpeg", "garbage");
+  frames[23].image = tmp.path() / "bad.jpeg";
+  std::vector<std::vector<uint8_t>> expected;
+  for (const auto& [workers, depth] :
+       std::vector<std::pair<int, std::size_t>>{{0, 1}, {1, 1}, {1, 8}, {3, 2}, {3, 16}}) {
+    SCOPED_TRACE(testing::Message() << workers << " workers, depth " << depth);
+    replay::DecodePipeline pipe(frames, perception::CropParams{},
+                                {.workers = workers, .depth = depth});
+    for (std::size_t i = 0; i < 23; ++i) {
+      const replay::DecodedFrame& d = pipe.next();
+      if (expected.size() <= i) {
+        replay::DecodedFrame ref;
+        replay::decode_camera_frame(frames[i].image, perception::CropParams{}, false, ref);
+        expected.push_back(ref.input);
+      }
+      ASSERT_EQ(d.input, expected[i]) << "frame " << i;
+    }
+    expect_error([&] { pipe.next(); }, ErrorCode::invalid_data, "bad.jpeg");
+  }
 }
 
 TEST(Decode, CropIsTheWindowAtRow44Column62) {
@@ -167,7 +201,8 @@ TEST(Decode, CropIsTheWindowAtRow44Column62) {
   ASSERT_EQ(d.camera.size(), 324u * 244u);
   for (int r = 0; r < 200; ++r) {
     for (int c = 0; c < 200; ++c) {
-      ASSERT_EQ(d.input[static_cast<std::size_t>(r * 200 + c)], m.at<uint8_t>(44 + r, 62 + c)) << r << "," << c;
+      ASSERT_EQ(d.input[static_cast<std::size_t>(r * 200 + c)], m.at<uint8_t>(44 + r, 62 + c))
+          << r << "," << c;
     }
   }
 }

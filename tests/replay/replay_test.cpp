@@ -2,6 +2,8 @@
 // frame, identical rows across runs, thread counts and emulate/fast, the
 // video and plot files, atomic output, and wiring checks of the CNN step
 // against the untiled IR reference executor.
+#include "wren/replay/replay.h"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -14,7 +16,6 @@
 #include "wren/frontend/import.h"
 #include "wren/ir/reference_executor.h"
 #include "wren/replay/flight.h"
-#include "wren/replay/replay.h"
 
 namespace wren::replay_test {
 namespace {
@@ -27,7 +28,8 @@ class Replay : public ::testing::Test {
     plan_dir_ = new ScratchDir("plan");
     const fs::path onnx = find_data("models/nemo-dronet/model_int.onnx");
     graph_ = new ir::Graph(frontend::import_onnx(onnx));
-    const backend::CompileResult r = backend::compile_graph(*graph_, backend::load_default_target());
+    const backend::CompileResult r =
+        backend::compile_graph(*graph_, backend::load_default_target());
     plan_ = plan_dir_->path() / "nemo.wplan";
     backend::write_plan_file(plan_, r.plan_bytes);
   }
@@ -53,7 +55,8 @@ class Replay : public ::testing::Test {
 
 std::size_t count_jpegs(const fs::path& flight) {
   std::size_t n = 0;
-  for (const auto& e : fs::directory_iterator(flight / "images")) n += e.path().extension() == ".jpeg" ? 1 : 0;
+  for (const auto& e : fs::directory_iterator(flight / "images"))
+    n += e.path().extension() == ".jpeg" ? 1 : 0;
   return n;
 }
 
@@ -67,17 +70,24 @@ TEST_F(Replay, OneRowPerCameraFrameOnEveryFlight) {
     ASSERT_EQ(lines.size(), frames + 1);
     EXPECT_EQ(r.summary.frames, frames);
     // Header: shared columns, then 8 per mode suffixed by the mode.
-    EXPECT_EQ(lines[0].rfind("timestamp_ms,tof_timestamp_ms,raw_steering,raw_collision,steering_fused,", 0), 0u)
+    EXPECT_EQ(lines[0].rfind(
+                  "timestamp_ms,tof_timestamp_ms,raw_steering,raw_collision,steering_fused,", 0),
+              0u)
         << lines[0];
     EXPECT_NE(lines[0].find(",forward_mps_local,decision_local"), std::string::npos) << lines[0];
-    const std::size_t columns = static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), ',')) + 1;
+    const std::size_t columns =
+        static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), ',')) + 1;
     EXPECT_EQ(columns, 4u + 3u * 8u);
     for (std::size_t i = 1; i < lines.size(); ++i) {
-      EXPECT_EQ(static_cast<std::size_t>(std::count(lines[i].begin(), lines[i].end(), ',')) + 1, columns) << lines[i];
-      EXPECT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(r.records[i - 1].timestamp_ms));
+      EXPECT_EQ(static_cast<std::size_t>(std::count(lines[i].begin(), lines[i].end(), ',')) + 1,
+                columns)
+          << lines[i];
+      EXPECT_EQ(lines[i].substr(0, lines[i].find(',')),
+                std::to_string(r.records[i - 1].timestamp_ms));
     }
     // Shares add up to the frames in every mode.
-    for (const replay::ModeShares& m : r.summary.modes) EXPECT_EQ(m.left + m.straight + m.right, frames);
+    for (const replay::ModeShares& m : r.summary.modes)
+      EXPECT_EQ(m.left + m.straight + m.right, frames);
   }
 }
 
@@ -102,21 +112,22 @@ TEST_F(Replay, RowsIdenticalAcrossRunsAndHostThreads) {
   EXPECT_EQ(read_text(d.path() / "commands.csv"), first);
 }
 
-// Emulate mode runs the plan tile by tile with 8 emulated cores, ~100x slower
-// than fast mode: compared on the first 12 frames of each flight to keep the
-// test short (fast mode covers every frame above).
-TEST_F(Replay, EmulateAndFastGiveIdenticalRowsOnTheFirstFramesOfEachFlight) {
+// Emulate mode runs the plan tile by tile with 8 emulated cores (DMA,
+// arenas), about 10x slower than fast mode: compared on every frame of A0
+// (152 frames) and on the first 12 frames of the other flights, to keep the
+// test binary short (fast mode covers every frame of every flight above).
+TEST_F(Replay, EmulateAndFastGiveIdenticalRows) {
   for (const std::string& name : flight_names()) {
     SCOPED_TRACE(name);
     ScratchDir fast("fast"), emu("emu");
     replay::ReplayOptions o = options(name, fast.path());
-    o.max_frames = 12;
+    o.max_frames = name == "A0" ? 0 : 12;
     replay::run_replay(o);
     o.out_dir = emu.path();
     o.exec_mode = runtime::ExecMode::emulate;
     replay::run_replay(o);
     const std::string rows = read_text(fast.path() / "commands.csv");
-    EXPECT_EQ(lines_of(rows).size(), 13u);
+    EXPECT_EQ(lines_of(rows).size(), (name == "A0" ? count_jpegs(flight_dir(name)) : 12u) + 1);
     EXPECT_EQ(read_text(emu.path() / "commands.csv"), rows);
   }
 }
@@ -137,7 +148,8 @@ TEST_F(Replay, RawOutputsEqualTheReferenceExecutorOnTheCrop) {
     const std::vector<ir::TensorData> layers = ir::run_reference(*graph_, in);
     const ir::TensorData& last = layers.back();
     ASSERT_EQ(static_cast<std::size_t>(last.elements()), r.records[i].raw.size());
-    for (std::size_t k = 0; k < r.records[i].raw.size(); ++k) EXPECT_EQ(r.records[i].raw[k], last.at(k)) << i;
+    for (std::size_t k = 0; k < r.records[i].raw.size(); ++k)
+      EXPECT_EQ(r.records[i].raw[k], last.at(k)) << i;
     // The paired ToF frame is the one the row names.
     EXPECT_EQ(r.records[i].tof_timestamp_ms, f.tof[f.camera[i].tof_index].timestamp_ms);
   }
@@ -153,7 +165,8 @@ TEST_F(Replay, SingleModeColumnsCarryNoSuffixAndFollowThatMode) {
   const replay::ReplayResult rl = replay::run_replay(o);
   const std::vector<std::string> lines = lines_of(read_text(local.path() / "commands.csv"));
   EXPECT_EQ(lines[0],
-            "timestamp_ms,tof_timestamp_ms,raw_steering,raw_collision,steering,collision,x_dmax,d_c_mm,agreement,"
+            "timestamp_ms,tof_timestamp_ms,raw_steering,raw_collision,steering,collision,x_dmax,d_"
+            "c_mm,agreement,"
             "yaw_rate_dps,forward_mps,decision");
   ASSERT_EQ(rl.records.size(), 30u);
   for (std::size_t i = 0; i < 30; ++i) {
@@ -191,7 +204,8 @@ TEST_F(Replay, AFailingReplayLeavesNoOutput) {
   // Real frames with an undecodable JPEG in the middle.
   const replay::Flight real = replay::read_flight(flight_dir("O0"));
   fs::create_directories(flight.path() / "images");
-  for (std::size_t i = 0; i < 6; ++i) fs::copy_file(real.camera[i].image, flight.path() / "images" / real.camera[i].image.filename());
+  for (std::size_t i = 0; i < 6; ++i)
+    fs::copy_file(real.camera[i].image, flight.path() / "images" / real.camera[i].image.filename());
   const std::string bad = std::to_string(real.camera[2].timestamp_ms + 1) + ".jpeg";
   write_text(flight.path() / "images" / bad, "\xff\xd8 truncated");
   fs::copy_file(flight_dir("O0") / "state_ToF.csv", flight.path() / "state_ToF.csv");
@@ -208,7 +222,8 @@ TEST_F(Replay, AFailingReplayLeavesNoOutput) {
     EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
   }
   std::vector<std::string> left;
-  for (const auto& e : fs::directory_iterator(out.path())) left.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(out.path()))
+    left.push_back(e.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"commands.csv"});  // the old file only, untouched
   EXPECT_EQ(read_text(out.path() / "commands.csv"), "old\n");
 }

@@ -28,7 +28,8 @@ inline fs::path flight_dir(const std::string& name) {
   try {
     return find_data(fs::path("data/flights") / name);
   } catch (const Error& e) {
-    ADD_FAILURE() << "flight data missing (set WREN_DATA_DIR to the shared data root): " << e.what();
+    ADD_FAILURE() << "flight data missing (set WREN_DATA_DIR to the shared data root): "
+                  << e.what();
     throw;
   }
 }

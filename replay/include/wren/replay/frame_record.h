@@ -26,8 +26,11 @@ struct FrameRecord {
 // the fusion's θ classes.
 enum class Decision : uint8_t { left, straight, right };
 std::string_view decision_name(Decision d);
-Decision decide(const perception::PerceptionOutput& out, const perception::PerceptionParams& params);
+Decision decide(const perception::PerceptionOutput& out,
+                const perception::PerceptionParams& params);
 // Stop: the command's forward speed is exactly 0.
-inline bool is_stop(const perception::PerceptionOutput& out) { return out.forward_mps == 0.0f; }
+inline bool is_stop(const perception::PerceptionOutput& out) {
+  return out.forward_mps == 0.0f;
+}
 
 }  // namespace wren::replay

@@ -22,9 +22,11 @@ class PerceptionStep {
  public:
   // `params.mode` is ignored: `modes` says which to run. Validates `params`
   // (Error(invalid_config)); `modes` must be non-empty.
-  PerceptionStep(const perception::PerceptionParams& params, std::vector<perception::PerceptionMode> modes);
+  PerceptionStep(const perception::PerceptionParams& params,
+                 std::vector<perception::PerceptionMode> modes);
 
-  void run(std::span<const int32_t> raw, const perception::ToFFrame& tof, PerceptionStepResult& out);
+  void run(std::span<const int32_t> raw, const perception::ToFFrame& tof,
+           PerceptionStepResult& out);
 
   const std::vector<perception::PerceptionMode>& modes() const { return modes_; }
   const perception::PerceptionParams& params() const { return params_; }

@@ -17,7 +17,8 @@
 namespace wren::replay {
 
 void write_commands_plot(const std::filesystem::path& png, const std::string& title,
-                         const std::vector<FrameRecord>& records, const perception::PerceptionParams& params,
+                         const std::vector<FrameRecord>& records,
+                         const perception::PerceptionParams& params,
                          const std::vector<perception::PerceptionMode>& modes);
 
 }  // namespace wren::replay

@@ -20,7 +20,8 @@ struct ModeShares {
 };
 
 struct ModeDisagreement {
-  perception::PerceptionMode a = perception::PerceptionMode::fused, b = perception::PerceptionMode::global;
+  perception::PerceptionMode a = perception::PerceptionMode::fused,
+                             b = perception::PerceptionMode::global;
   std::size_t decision = 0;  // frames whose left/straight/right differ
   std::size_t stop = 0;      // frames where exactly one of the two stops
 };
@@ -29,13 +30,16 @@ struct ReplaySummary {
   std::string flight;
   std::size_t frames = 0;
   double seconds = 0;  // decoding, inference, perception and outputs
-  double frames_per_second() const { return seconds > 0 ? static_cast<double>(frames) / seconds : 0; }
+  double frames_per_second() const {
+    return seconds > 0 ? static_cast<double>(frames) / seconds : 0;
+  }
   std::vector<ModeShares> modes;
   std::vector<ModeDisagreement> disagreements;  // every pair of modes
 };
 
 // Counts (not time) from the records.
-ReplaySummary summarise(const std::vector<FrameRecord>& records, const perception::PerceptionParams& params,
+ReplaySummary summarise(const std::vector<FrameRecord>& records,
+                        const perception::PerceptionParams& params,
                         const std::vector<perception::PerceptionMode>& modes);
 
 std::string format_summary(const ReplaySummary& summary);

@@ -30,7 +30,8 @@ struct VideoFrameInfo {
 class AnnotatedVideo {
  public:
   // `fps`: the video's frame rate (the flight's camera rate, for real time).
-  AnnotatedVideo(const std::filesystem::path& file, double fps, const perception::PerceptionParams& params,
+  AnnotatedVideo(const std::filesystem::path& file, double fps,
+                 const perception::PerceptionParams& params,
                  const std::vector<perception::PerceptionMode>& modes);
   ~AnnotatedVideo();
   AnnotatedVideo(const AnnotatedVideo&) = delete;
