@@ -49,7 +49,9 @@ void run_replay_command(const ReplayCliOptions& c) {
   std::unique_ptr<replay::ProgressBar> bar;
   if (!c.quiet) {
     o.on_progress = [&bar, &c](std::size_t done, std::size_t total) {
-      if (!bar) bar = std::make_unique<replay::ProgressBar>(stderr, fmt::format("replay {}", c.flight), total);
+      if (!bar)
+        bar = std::make_unique<replay::ProgressBar>(stderr, fmt::format("replay {}", c.flight),
+                                                    total);
       bar->update(done);
     };
   }
@@ -67,17 +69,21 @@ void run_replay_command(const ReplayCliOptions& c) {
 void add_replay_command(CLI::App& app) {
   auto opts = std::make_shared<ReplayCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "replay", "replay a recorded flight through the plan and the perception: commands.csv, video, plots");
+      "replay",
+      "replay a recorded flight through the plan and the perception: commands.csv, video, plots");
   cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
-  cmd->add_option("flight", opts->flight, "flight folder (images/<t>.jpeg, state_ToF.csv)")->required();
+  cmd->add_option("flight", opts->flight, "flight folder (images/<t>.jpeg, state_ToF.csv)")
+      ->required();
   cmd->add_option("-o,--output", opts->out, "output folder")->required();
-  cmd->add_option("--mode", opts->mode, "perception mode: fused, global, local or all (default fused)");
+  cmd->add_option("--mode", opts->mode,
+                  "perception mode: fused, global, local or all (default fused)");
   cmd->add_option("--mode-run", opts->mode_run, "executor mode: emulate or fast (default fast)");
   cmd->add_flag("--video", opts->video, "write replay.avi (MJPG): camera, ToF heat map, commands");
   cmd->add_flag("--plots", opts->plots, "write commands.png: the commands over time");
   cmd->add_option("--threads", opts->threads, "host threads in all (default: all the machine has)");
   cmd->add_option("--cores", opts->cores, "emulated cluster cores (emulate mode, 1..8)");
-  cmd->add_option("--manifest", opts->manifest, "model manifest (models/*.toml): quantum and perception parameters");
+  cmd->add_option("--manifest", opts->manifest,
+                  "model manifest (models/*.toml): quantum and perception parameters");
   cmd->add_option("--max-frames", opts->max_frames, "replay only the first N camera frames");
   cmd->add_flag("-q,--quiet", opts->quiet, "no progress bar and no summary");
   cmd->callback([opts] { run_replay_command(*opts); });
