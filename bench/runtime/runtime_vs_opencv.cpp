@@ -6,6 +6,7 @@
 //
 //   wren_runtime_bench [--iterations N] [--threads N]
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -38,7 +39,8 @@ Timing time_it(int warmup, int iterations, const std::function<void()>& fn) {
   for (int i = 0; i < iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     fn();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   const std::size_t n = ms.size();
@@ -56,7 +58,8 @@ int run(int argc, char** argv) {
 
   // OpenCV float reference.
   cv::setNumThreads(threads);
-  cv::dnn::Net net = cv::dnn::readNetFromONNX(wren::find_data("models/pulp-dronet-v2/pulp_dronet_v2.onnx").string());
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(
+      wren::find_data("models/pulp-dronet-v2/pulp_dronet_v2.onnx").string());
   net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   cv::Mat image(200, 200, CV_8UC1);
@@ -71,36 +74,64 @@ int run(int argc, char** argv) {
   // wren on the NEMO PULP-Dronet, compiled for the default GAP8 target.
   const auto model = wren::find_data("models/nemo-dronet/model_int.onnx");
   const wren::ir::Graph g = wren::frontend::import_onnx(model);
-  const std::vector<uint8_t> plan = wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes;
+  const std::vector<uint8_t> plan =
+      wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes;
   const wren::ir::TensorData input = wren::frontend::input_from_golden(
       wren::formats::read_dory_golden(model.parent_path() / "input.txt"), g.tensor(g.input));
 
-  wren::runtime::Executor fast(wren::load_plan_bytes(plan, "nemo-dronet"),
-                               {.mode = wren::runtime::ExecMode::fast, .host_threads = std::min(threads, 8)});
-  const Timing fast_t = time_it(warmup, iterations, [&] { fast.run(input.bytes); });
-  wren::runtime::Executor emulate(wren::load_plan_bytes(plan, "nemo-dronet"),
-                                  {.mode = wren::runtime::ExecMode::emulate, .cores = 8,
-                                   .host_threads = std::min(threads, 8)});
-  const Timing emulate_t = time_it(warmup, iterations, [&] { emulate.run(input.bytes); });
-  if (fast.run(input.bytes).outputs != emulate.run(input.bytes).outputs) {
-    fmt::print(stderr, "fast and emulate outputs differ\n");
-    return 1;
+  struct Row {
+    std::string name;
+    wren::runtime::ExecOptions options;
+    const char* goal;
+    Timing t;
+  };
+  std::vector<Row> rows;
+  for (int n : {1, threads}) {
+    rows.push_back({fmt::format("wren fast, {} thread(s)", n),
+                    {.mode = wren::runtime::ExecMode::fast, .host_threads = std::min(n, 8)},
+                    "<= 0.5x",
+                    {}});
+    if (threads == 1) break;
+  }
+  for (int n : {1, threads}) {
+    rows.push_back(
+        {fmt::format("wren emulate, 8 cores on {} thread(s)", n),
+         {.mode = wren::runtime::ExecMode::emulate, .cores = 8, .host_threads = std::min(n, 8)},
+         "<= 3x",
+         {}});
+    if (threads == 1) break;
+  }
+  std::vector<int32_t> reference;
+  std::size_t tiles = 0;
+  std::string isa;
+  for (Row& row : rows) {
+    wren::runtime::Executor ex(wren::load_plan_bytes(plan, "nemo-dronet"), row.options);
+    row.t = time_it(warmup, iterations, [&] { ex.run(input.bytes); });
+    const std::vector<int32_t> out = ex.run(input.bytes).outputs;
+    if (reference.empty()) reference = out;
+    if (out != reference) {
+      fmt::print(stderr, "{}: outputs differ from the first engine's\n", row.name);
+      return 1;
+    }
+    if (row.options.mode == wren::runtime::ExecMode::fast)
+      isa = wren::kernels::host::isa_name(ex.isa());
+    tiles = 0;
+    for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();
   }
 
-  std::size_t tiles = 0;
-  for (const auto& node : emulate.plan().nodes) tiles += node.tiles.size();
-  fmt::print("PULP-Dronet 200x200, {} host threads, {} iterations after {} warm-up runs\n", threads, iterations,
-             warmup);
-  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC; fast ISA {}\n\n", emulate.plan().nodes.size(), tiles,
-             static_cast<double>(g.macs()) / 1e6, wren::kernels::host::isa_name(fast.isa()));
-  fmt::print("{:<34} {:>10} {:>10} {:>12} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV", "goal");
-  const auto row = [&](const char* name, const Timing& t, const char* goal) {
-    fmt::print("{:<34} {:>10.3f} {:>10.3f} {:>11.2f}x {:>8}\n", name, t.median_ms, t.min_ms,
+  fmt::print("PULP-Dronet 200x200 on {} host threads, {} iterations after {} warm-up runs\n",
+             threads, iterations, warmup);
+  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC; fast ISA {}; outputs {}\n\n",
+             g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, isa,
+             fmt::join(reference, " "));
+  fmt::print("{:<40} {:>10} {:>10} {:>10} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV",
+             "goal");
+  const auto row = [&](const std::string& name, const Timing& t, const char* goal) {
+    fmt::print("{:<40} {:>10.3f} {:>10.3f} {:>9.2f}x {:>8}\n", name, t.median_ms, t.min_ms,
                t.median_ms / opencv.median_ms, goal);
   };
-  row("OpenCV DNN float (v2 ONNX)", opencv, "");
-  row("wren fast (int8, host kernels)", fast_t, "<= 0.5x");
-  row("wren emulate (8 cores, tiled DMA)", emulate_t, "<= 3x");
+  row(fmt::format("OpenCV DNN float (v2 ONNX), {} thread(s)", threads), opencv, "");
+  for (const Row& r : rows) row(r.name, r.t, r.goal);
   return 0;
 }
 

@@ -22,7 +22,9 @@ struct Executor::FastNode {
 
 namespace {
 
-constexpr std::size_t align64(std::size_t v) { return (v + 63) / 64 * 64; }
+constexpr std::size_t align64(std::size_t v) {
+  return (v + 63) / 64 * 64;
+}
 
 int32_t element(const std::byte* base, DType type, std::size_t i) {
   switch (type) {
@@ -50,7 +52,9 @@ int fast_threads(int requested) {
 
 }  // namespace
 
-const char* exec_mode_name(ExecMode mode) { return mode == ExecMode::fast ? "fast" : "emulate"; }
+const char* exec_mode_name(ExecMode mode) {
+  return mode == ExecMode::fast ? "fast" : "emulate";
+}
 
 std::optional<ExecMode> exec_mode_from_name(const std::string& name) {
   if (name == "emulate") return ExecMode::emulate;
@@ -95,7 +99,8 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
     team_ = std::make_unique<ClusterTeam>(threads, threads);
     isa_ = options_.isa.value_or(host::best_isa());
     if (!host::isa_supported(isa_)) {
-      fail(ErrorCode::invalid_config, "executor: ISA {} is not supported by this CPU", host::isa_name(isa_));
+      fail(ErrorCode::invalid_config, "executor: ISA {} is not supported by this CPU",
+           host::isa_name(isa_));
     }
     fast_.resize(bound_.nodes.size());
     for (std::size_t i = 0; i < bound_.nodes.size(); ++i) {
@@ -103,8 +108,8 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
       std::size_t scratch = 0;
       if (const auto* p = std::get_if<kernels::Conv2dParams>(&node.params)) {
         if (host::host_conv2d_supports(*p)) {
-          const auto* w = reinterpret_cast<const int8_t*>(bound_.weights.data() + node.segment.blob_offset +
-                                                          node.segment.weights_offset);
+          const auto* w = reinterpret_cast<const int8_t*>(
+              bound_.weights.data() + node.segment.blob_offset + node.segment.weights_offset);
           fast_[i].packed = host::pack_conv2d(*p, w, isa_);
           scratch = host::host_conv2d_scratch_bytes(*fast_[i].packed);
         } else {
@@ -127,8 +132,9 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
     result_.counters.push_back(LayerCounters{node.name, {}, 0, 0});
     if (options_.keep_layer_outputs) {
       const BoundTensor& t = bound_.tensors[static_cast<std::size_t>(node.output)];
-      result_.layers.push_back(LayerOutput{node.name, t.h, t.w, t.c, t.dtype,
-                                           std::vector<int32_t>(static_cast<std::size_t>(t.h) * t.w * t.c)});
+      result_.layers.push_back(
+          LayerOutput{node.name, t.h, t.w, t.c, t.dtype,
+                      std::vector<int32_t>(static_cast<std::size_t>(t.h) * t.w * t.c)});
     }
   }
 }
@@ -138,8 +144,10 @@ Executor::~Executor() = default;
 const RunResult& Executor::run(std::span<const std::byte> input) {
   const BoundTensor& in = input_tensor();
   if (input.size() != in.bytes) {
-    fail(ErrorCode::invalid_data, "plan '{}': input of {} bytes, the input tensor '{}' ({}x{}x{} {}) needs {}",
-         bound_.model_name, input.size(), in.name, in.h, in.w, in.c, kernels::dtype_name(in.dtype), in.bytes);
+    fail(ErrorCode::invalid_data,
+         "plan '{}': input of {} bytes, the input tensor '{}' ({}x{}x{} {}) needs {}",
+         bound_.model_name, input.size(), in.name, in.h, in.w, in.c, kernels::dtype_name(in.dtype),
+         in.bytes);
   }
   std::memcpy(l2_ + in.offset, input.data(), input.size());
   for (LayerCounters& c : result_.counters) c = LayerCounters{std::move(c.name), {}, 0, 0};
@@ -212,7 +220,8 @@ void Executor::run_emulate() {
       counters.macs += tile.macs;
       const DmaId out = issue(transfers + tile.dma_out_begin, tile.dma_out_count);
       if (out.value != 0) last_out = out;
-      if (following != nullptr && !early) next_in = issue(transfers + following->dma_in_begin, following->dma_in_count);
+      if (following != nullptr && !early)
+        next_in = issue(transfers + following->dma_in_begin, following->dma_in_count);
     }
     dma.wait_all();
     if (memories_.checked()) memories_.clear_guards(MemLevel::l1);
@@ -269,7 +278,8 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       kernels::Conv2dData d;
       d.in = at(BufferKind::input);
       d.weights = reinterpret_cast<const int8_t*>(at(BufferKind::weights));
-      d.acc_in = tile.in_ch_first ? nullptr : reinterpret_cast<const int32_t*>(at(BufferKind::psum));
+      d.acc_in =
+          tile.in_ch_first ? nullptr : reinterpret_cast<const int32_t*>(at(BufferKind::psum));
       d.out = tile.in_ch_last ? at(BufferKind::output) : at(BufferKind::psum);
       d.rq = requant();
       const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
@@ -277,8 +287,9 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       team.fork_independent([&](int core) {
         kernels::KernelCtx ctx{core, cores, {}};
         if (scratch.present) {
-          ctx.scratch = {l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
-                         scratch.bytes_per_core};
+          ctx.scratch = {
+              l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
+              scratch.bytes_per_core};
         }
         fn(ctx, p, d);
       });
@@ -296,7 +307,9 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const kernels::RequantView rq = requant();
       const void* in = at(BufferKind::input);
       void* out = at(BufferKind::output);
-      team.fork_independent([&](int core) { kernels::avgpool_ho({core, cores, {}}, p, rq, in, out); });
+      team.fork_independent([&](int core) {
+        kernels::avgpool_ho({core, cores, {}}, p, rq, in, out);
+      });
       break;
     }
     case kernels::OpKind::add: {
@@ -304,7 +317,9 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const void* in1 = at(BufferKind::input);
       const void* in2 = at(BufferKind::input2);
       void* out = at(BufferKind::output);
-      team.fork_independent([&](int core) { kernels::add_howo({core, cores, {}}, p, in1, in2, out); });
+      team.fork_independent([&](int core) {
+        kernels::add_howo({core, cores, {}}, p, in1, in2, out);
+      });
       break;
     }
     case kernels::OpKind::linear: {
@@ -331,7 +346,9 @@ void Executor::run_fast() {
   for (std::size_t ni = 0; ni < bound_.nodes.size(); ++ni) {
     const BoundNode& node = bound_.nodes[ni];
     const uint64_t forks_before = team.fork_count();
-    const auto tensor = [&](int id) { return l2_ + bound_.tensors[static_cast<std::size_t>(id)].offset; };
+    const auto tensor = [&](int id) {
+      return l2_ + bound_.tensors[static_cast<std::size_t>(id)].offset;
+    };
     const void* in = tensor(node.inputs[0]);
     void* out = tensor(node.output);
     const BoundSegment& seg = node.segment;
@@ -345,7 +362,8 @@ void Executor::run_fast() {
     }
     const auto* weights = reinterpret_cast<const int8_t*>(seg_base + seg.weights_offset);
     const auto slice = [&](int core) {
-      return std::span<std::byte>(scratch_base + static_cast<std::size_t>(core) * per_thread, per_thread);
+      return std::span<std::byte>(scratch_base + static_cast<std::size_t>(core) * per_thread,
+                                  per_thread);
     };
     switch (node.op) {
       case kernels::OpKind::conv2d: {
@@ -354,7 +372,9 @@ void Executor::run_fast() {
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
         if (fast_[ni].packed) {
           const host::PackedConv2d& packed = *fast_[ni].packed;
-          team.fork_independent([&](int core) { host::host_conv2d({core, threads, slice(core)}, packed, d); });
+          team.fork_independent([&](int core) {
+            host::host_conv2d({core, threads, slice(core)}, packed, d);
+          });
         } else {
           const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
           team.fork_independent([&](int core) { fn({core, threads, slice(core)}, p, d); });
@@ -363,25 +383,32 @@ void Executor::run_fast() {
       }
       case kernels::OpKind::maxpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork_independent([&](int core) { kernels::maxpool_ho({core, threads, {}}, p, in, out); });
+        team.fork_independent([&](int core) {
+          kernels::maxpool_ho({core, threads, {}}, p, in, out);
+        });
         break;
       }
       case kernels::OpKind::avgpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork_independent([&](int core) { kernels::avgpool_ho({core, threads, {}}, p, rq, in, out); });
+        team.fork_independent([&](int core) {
+          kernels::avgpool_ho({core, threads, {}}, p, rq, in, out);
+        });
         break;
       }
       case kernels::OpKind::add: {
         const auto& p = std::get<kernels::AddParams>(node.params);
         const void* in2 = tensor(node.inputs[1]);
-        team.fork_independent([&](int core) { kernels::add_howo({core, threads, {}}, p, in, in2, out); });
+        team.fork_independent([&](int core) {
+          kernels::add_howo({core, threads, {}}, p, in, in2, out);
+        });
         break;
       }
       case kernels::OpKind::linear: {
         const auto& p = std::get<kernels::LinearParams>(node.params);
         kernels::LinearData d;
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
-        d.bias = seg.bias_bytes > 0 ? reinterpret_cast<const int32_t*>(seg_base + seg.bias_offset) : nullptr;
+        d.bias = seg.bias_bytes > 0 ? reinterpret_cast<const int32_t*>(seg_base + seg.bias_offset)
+                                    : nullptr;
         team.fork_independent([&](int core) { kernels::linear_co({core, threads, {}}, p, d); });
         break;
       }
@@ -391,7 +418,8 @@ void Executor::run_fast() {
     if (const auto* c = std::get_if<kernels::Conv2dParams>(&node.params)) {
       counters.macs = static_cast<uint64_t>(c->macs());
     } else if (const auto* l = std::get_if<kernels::LinearParams>(&node.params)) {
-      counters.macs = static_cast<uint64_t>(l->in_features) * static_cast<uint64_t>(l->out_features);
+      counters.macs =
+          static_cast<uint64_t>(l->in_features) * static_cast<uint64_t>(l->out_features);
     }
     collect(ni);
   }

@@ -39,11 +39,16 @@ struct Where {
 
 template <typename... Args>
 [[noreturn]] void bad(const Where& w, fmt::format_string<Args...> format, Args&&... args) {
-  fail(ErrorCode::invalid_plan, "{}: {}", w.str(), fmt::format(format, std::forward<Args>(args)...));
+  fail(ErrorCode::invalid_plan, "{}: {}", w.str(),
+       fmt::format(format, std::forward<Args>(args)...));
 }
 
-bool valid_dtype(fb::DType t) { return static_cast<uint8_t>(t) <= static_cast<uint8_t>(fb::DType::i32); }
-bool valid_level(fb::MemLevel l) { return static_cast<uint8_t>(l) <= static_cast<uint8_t>(fb::MemLevel::l3); }
+bool valid_dtype(fb::DType t) {
+  return static_cast<uint8_t>(t) <= static_cast<uint8_t>(fb::DType::i32);
+}
+bool valid_level(fb::MemLevel l) {
+  return static_cast<uint8_t>(l) <= static_cast<uint8_t>(fb::MemLevel::l3);
+}
 
 bool inside(uint64_t offset, uint64_t size, uint64_t limit) {
   return offset <= limit && size <= limit - offset;
@@ -55,7 +60,9 @@ bool overlaps(const BoundBuffer& a, const BoundBuffer& b) {
          uint64_t{b.offset} < uint64_t{a.offset} + a.bytes;
 }
 
-uint64_t elems_bytes(uint64_t elements, DType t) { return elements * static_cast<uint64_t>(kernels::dtype_bytes(t)); }
+uint64_t elems_bytes(uint64_t elements, DType t) {
+  return elements * static_cast<uint64_t>(kernels::dtype_bytes(t));
+}
 
 OpKind op_kind(fb::OpType t, const Where& w) {
   switch (t) {
@@ -76,35 +83,43 @@ KernelParams read_params(fb::OpParams type, const void* value, OpKind op, const 
     case fb::OpParams::Conv2dParams: {
       if (op != OpKind::conv2d) break;
       const auto* f = static_cast<const fb::Conv2dParams*>(value);
-      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type())) bad(w, "{}: unknown dtype", what);
+      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type()))
+        bad(w, "{}: unknown dtype", what);
       kernels::Conv2dParams p = plan_params::to_kernel(*f);
-      if (const std::string why = kernels::validate_conv2d(p); !why.empty()) bad(w, "{}: {}", what, why);
+      if (const std::string why = kernels::validate_conv2d(p); !why.empty())
+        bad(w, "{}: {}", what, why);
       return p;
     }
     case fb::OpParams::Pool2dParams: {
       if (op != OpKind::maxpool && op != OpKind::avgpool) break;
       const auto* f = static_cast<const fb::Pool2dParams*>(value);
-      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type())) bad(w, "{}: unknown dtype", what);
+      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type()))
+        bad(w, "{}: unknown dtype", what);
       kernels::Pool2dParams p = plan_params::to_kernel(*f);
-      if (const std::string why = kernels::validate_pool2d(p); !why.empty()) bad(w, "{}: {}", what, why);
+      if (const std::string why = kernels::validate_pool2d(p); !why.empty())
+        bad(w, "{}: {}", what, why);
       return p;
     }
     case fb::OpParams::AddParams: {
       if (op != OpKind::add) break;
       const auto* f = static_cast<const fb::AddParams*>(value);
-      if (!valid_dtype(f->in1_type()) || !valid_dtype(f->in2_type()) || !valid_dtype(f->out_type())) {
+      if (!valid_dtype(f->in1_type()) || !valid_dtype(f->in2_type()) ||
+          !valid_dtype(f->out_type())) {
         bad(w, "{}: unknown dtype", what);
       }
       kernels::AddParams p = plan_params::to_kernel(*f);
-      if (const std::string why = kernels::validate_add(p); !why.empty()) bad(w, "{}: {}", what, why);
+      if (const std::string why = kernels::validate_add(p); !why.empty())
+        bad(w, "{}: {}", what, why);
       return p;
     }
     case fb::OpParams::LinearParams: {
       if (op != OpKind::linear) break;
       const auto* f = static_cast<const fb::LinearParams*>(value);
-      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type())) bad(w, "{}: unknown dtype", what);
+      if (!valid_dtype(f->in_type()) || !valid_dtype(f->out_type()))
+        bad(w, "{}: unknown dtype", what);
       kernels::LinearParams p = plan_params::to_kernel(*f);
-      if (const std::string why = kernels::validate_linear(p); !why.empty()) bad(w, "{}: {}", what, why);
+      if (const std::string why = kernels::validate_linear(p); !why.empty())
+        bad(w, "{}: {}", what, why);
       return p;
     }
     default: bad(w, "{}: unknown params type {}", what, static_cast<int>(type));
@@ -113,14 +128,22 @@ KernelParams read_params(fb::OpParams type, const void* value, OpKind op, const 
 }
 
 DmaTransfer to_transfer(const fb::DmaTransfer& t) {
-  return DmaTransfer{static_cast<MemLevel>(t.src_level()), t.src_offset(),   static_cast<MemLevel>(t.dst_level()),
-                     t.dst_offset(),                       t.inner_bytes(),  t.count_1(),
-                     t.src_stride_1(),                     t.dst_stride_1(), t.count_2(),
-                     t.src_stride_2(),                     t.dst_stride_2()};
+  return DmaTransfer{static_cast<MemLevel>(t.src_level()),
+                     t.src_offset(),
+                     static_cast<MemLevel>(t.dst_level()),
+                     t.dst_offset(),
+                     t.inner_bytes(),
+                     t.count_1(),
+                     t.src_stride_1(),
+                     t.dst_stride_1(),
+                     t.count_2(),
+                     t.src_stride_2(),
+                     t.dst_stride_2()};
 }
 
-DmaTransfer checked_transfer(const fb::DmaTransfer* f, MemLevel src, MemLevel dst, const Memories& mem,
-                             const Where& w, const char* what, std::size_t index) {
+DmaTransfer checked_transfer(const fb::DmaTransfer* f, MemLevel src, MemLevel dst,
+                             const Memories& mem, const Where& w, const char* what,
+                             std::size_t index) {
   if (f == nullptr) bad(w, "{}[{}] missing", what, index);
   const DmaTransfer t = to_transfer(*f);
   if (t.src_level != src || t.dst_level != dst) {
@@ -171,16 +194,21 @@ int out_channels(const KernelParams& params) {
   return std::visit(
       [](const auto& p) -> int {
         using P = std::decay_t<decltype(p)>;
-        if constexpr (std::is_same_v<P, kernels::Conv2dParams>) return p.out_c;
-        else if constexpr (std::is_same_v<P, kernels::Pool2dParams>) return p.c;
-        else if constexpr (std::is_same_v<P, kernels::AddParams>) return p.c;
-        else return p.out_features;
+        if constexpr (std::is_same_v<P, kernels::Conv2dParams>)
+          return p.out_c;
+        else if constexpr (std::is_same_v<P, kernels::Pool2dParams>)
+          return p.c;
+        else if constexpr (std::is_same_v<P, kernels::AddParams>)
+          return p.c;
+        else
+          return p.out_features;
       },
       params);
 }
 
 uint64_t params_macs(const KernelParams& params) {
-  if (const auto* c = std::get_if<kernels::Conv2dParams>(&params)) return static_cast<uint64_t>(c->macs());
+  if (const auto* c = std::get_if<kernels::Conv2dParams>(&params))
+    return static_cast<uint64_t>(c->macs());
   if (const auto* l = std::get_if<kernels::LinearParams>(&params)) {
     return uint64_t(l->in_features) * l->out_features;
   }
@@ -188,10 +216,12 @@ uint64_t params_macs(const KernelParams& params) {
 }
 
 // The kernel must exist, run `op`, and for convolutions support `params`.
-void check_kernel(KernelId id, OpKind op, const KernelParams& params, const Where& w, const char* what) {
+void check_kernel(KernelId id, OpKind op, const KernelParams& params, const Where& w,
+                  const char* what) {
   const kernels::KernelInfo& info = kernels::kernel_info(id);
   if (info.op != op) bad(w, "kernel {} does not run this op", info.name);
-  if (op == OpKind::conv2d && !kernels::conv2d_supports(id, std::get<kernels::Conv2dParams>(params))) {
+  if (op == OpKind::conv2d &&
+      !kernels::conv2d_supports(id, std::get<kernels::Conv2dParams>(params))) {
     bad(w, "kernel {} cannot run the {}", info.name, what);
   }
 }
@@ -206,8 +236,8 @@ void bind_tensor_shapes(const BoundPlan& bp, const BoundNode& node, const Where&
   const auto check = [&](int id, uint64_t elements, DType type, const char* what) {
     const BoundTensor& t = bp.tensors[static_cast<std::size_t>(id)];
     if (t.dtype != type || uint64_t(t.h) * t.w * t.c != elements) {
-      bad(w, "{} tensor {} '{}' is {}x{}x{} {}, the params need {} elements of {}", what, id, t.name, t.h,
-          t.w, t.c, kernels::dtype_name(t.dtype), elements, kernels::dtype_name(type));
+      bad(w, "{} tensor {} '{}' is {}x{}x{} {}, the params need {} elements of {}", what, id,
+          t.name, t.h, t.w, t.c, kernels::dtype_name(t.dtype), elements, kernels::dtype_name(type));
     }
   };
   check(node.inputs[0], e.in1, e.in1_type, "input");
@@ -233,8 +263,8 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
                   const Where& w) {
   const Extents e = extents(node.params);
   const bool needs_weights = node.op == OpKind::conv2d || node.op == OpKind::linear;
-  const bool needs_requant = node.op == OpKind::avgpool ||
-                             (needs_weights && e.out_type != DType::i32);
+  const bool needs_requant =
+      node.op == OpKind::avgpool || (needs_weights && e.out_type != DType::i32);
   // Requant scalars.
   if (const fb::RequantInfo* r = f.requant()) {
     node.requant = {true, r->shift(), r->lo(), r->hi(), r->channels()};
@@ -254,7 +284,8 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
   g.present = true;
   g.blob_offset = s->blob_offset(), g.bytes = s->bytes();
   g.weights_offset = s->weights_offset(), g.weights_bytes = s->weights_bytes();
-  g.mul_offset = s->mul_offset(), g.add_offset = s->add_offset(), g.requant_bytes = s->requant_bytes();
+  g.mul_offset = s->mul_offset(), g.add_offset = s->add_offset(),
+  g.requant_bytes = s->requant_bytes();
   g.bias_offset = s->bias_offset(), g.bias_bytes = s->bias_bytes();
   if (!valid_level(s->level()) || s->level() == fb::MemLevel::l1) {
     bad(w, "segment.level must be L2 or L3");
@@ -262,8 +293,8 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
   g.level = static_cast<MemLevel>(s->level());
   g.level_offset = s->level_offset(), g.exec_l2_offset = s->exec_l2_offset();
   if (!inside(g.blob_offset, g.bytes, bp.weights.size())) {
-    bad(w, "segment.blob_offset {} + bytes {} outside the {}-byte weights blob", g.blob_offset, g.bytes,
-        bp.weights.size());
+    bad(w, "segment.blob_offset {} + bytes {} outside the {}-byte weights blob", g.blob_offset,
+        g.bytes, bp.weights.size());
   }
   if (g.blob_offset % 8 != 0) bad(w, "segment.blob_offset {} is not 8-byte aligned", g.blob_offset);
   const auto part = [&](uint32_t offset, uint64_t bytes, uint32_t align, const char* what) {
@@ -291,7 +322,8 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
     std::memcpy(rq.mul.data(), bp.weights.data() + g.blob_offset + g.mul_offset, g.requant_bytes);
     std::memcpy(rq.add.data(), bp.weights.data() + g.blob_offset + g.add_offset, g.requant_bytes);
     rq.shift = node.requant.shift, rq.lo = node.requant.lo, rq.hi = node.requant.hi;
-    if (const std::string why = kernels::validate_requant(rq, node.requant.channels); !why.empty()) {
+    if (const std::string why = kernels::validate_requant(rq, node.requant.channels);
+        !why.empty()) {
       bad(w, "requant: {}", why);
     }
   }
@@ -309,7 +341,8 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
     bad(w, "segment.exec_l2_offset {} + {} bytes outside L2 ({} bytes)", g.exec_l2_offset, g.bytes,
         mem.size_bytes(MemLevel::l2));
   }
-  if (g.exec_l2_offset % 8 != 0) bad(w, "segment.exec_l2_offset {} is not 8-byte aligned", g.exec_l2_offset);
+  if (g.exec_l2_offset % 8 != 0)
+    bad(w, "segment.exec_l2_offset {} is not 8-byte aligned", g.exec_l2_offset);
   if (g.level == MemLevel::l2 && g.level_offset != g.exec_l2_offset) {
     bad(w, "segment in L2 at {} but executed from {}", g.level_offset, g.exec_l2_offset);
   }
@@ -326,14 +359,16 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   const Extents ne = extents(node.params);
   const bool partial = !t.in_ch_first || !t.in_ch_last;
   if (partial && node.op != OpKind::conv2d) bad(w, "input-channel tiling is only for convolutions");
-  if (e.in1_type != ne.in1_type || e.in2_type != ne.in2_type) bad(w, "params input dtype differs from the node's");
+  if (e.in1_type != ne.in1_type || e.in2_type != ne.in2_type)
+    bad(w, "params input dtype differs from the node's");
   if (t.in_ch_last ? e.out_type != ne.out_type : e.out_type != DType::i32) {
     bad(w, "params out_type {} (expected {})", kernels::dtype_name(e.out_type),
         t.in_ch_last ? kernels::dtype_name(ne.out_type) : "i32 for partial sums");
   }
   if (const auto* c = std::get_if<kernels::Conv2dParams>(&t.params)) {
     const auto& nc = get_params<kernels::Conv2dParams>(node.params);
-    if (c->k_h != nc.k_h || c->k_w != nc.k_w || c->stride_h != nc.stride_h || c->stride_w != nc.stride_w) {
+    if (c->k_h != nc.k_h || c->k_w != nc.k_w || c->stride_h != nc.stride_h ||
+        c->stride_w != nc.stride_w) {
       bad(w, "params kernel size or stride differ from the node's");
     }
   }
@@ -346,11 +381,13 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
       const auto kind = static_cast<uint8_t>(b->kind());
       if (kind >= kNumBufferKinds) bad(w, "buffers[{}]: unknown kind {}", i, kind);
       BoundBuffer& dst = t.buffers[kind];
-      if (dst.present) bad(w, "buffers[{}]: second {} buffer", i, buffer_kind_name(BufferKind(kind)));
+      if (dst.present)
+        bad(w, "buffers[{}]: second {} buffer", i, buffer_kind_name(BufferKind(kind)));
       dst = {true, b->offset(), b->bytes(), b->bytes_per_core()};
       if (!inside(b->offset(), b->bytes(), mem.size_bytes(MemLevel::l1))) {
         bad(w, "buffers[{}] ({}): offset {} + {} bytes outside L1 ({} bytes)", i,
-            buffer_kind_name(BufferKind(kind)), b->offset(), b->bytes(), mem.size_bytes(MemLevel::l1));
+            buffer_kind_name(BufferKind(kind)), b->offset(), b->bytes(),
+            mem.size_bytes(MemLevel::l1));
       }
     }
   }
@@ -360,7 +397,8 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
     if (b.bytes < bytes) {
       bad(w, "{} buffer has {} bytes, the params need {}", buffer_kind_name(kind), b.bytes, bytes);
     }
-    if (b.offset % align != 0) bad(w, "{} buffer offset {} is not {}-byte aligned", buffer_kind_name(kind), b.offset, align);
+    if (b.offset % align != 0)
+      bad(w, "{} buffer offset {} is not {}-byte aligned", buffer_kind_name(kind), b.offset, align);
     return b;
   };
   need(BufferKind::input, elems_bytes(e.in1, e.in1_type), 1);
@@ -368,54 +406,62 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   if (e.weights > 0) need(BufferKind::weights, e.weights, 1);
   if (t.in_ch_last) need(BufferKind::output, elems_bytes(e.out, e.out_type), 4);
   if (partial) need(BufferKind::psum, e.out * 4, 4);
-  const bool rq_used = node.op == OpKind::avgpool ||
-                       ((node.op == OpKind::conv2d || node.op == OpKind::linear) && t.in_ch_last &&
-                        e.out_type != DType::i32);
+  const bool rq_used =
+      node.op == OpKind::avgpool || ((node.op == OpKind::conv2d || node.op == OpKind::linear) &&
+                                     t.in_ch_last && e.out_type != DType::i32);
   if (rq_used) {
     t.requant_channels = node.requant.channels == 1 ? 1 : out_channels(t.params);
     need(BufferKind::requant, uint64_t(t.requant_channels) * 16, 8);
   }
-  if (node.op == OpKind::linear && node.segment.bias_bytes > 0) need(BufferKind::bias, e.out * 4, 4);
+  if (node.op == OpKind::linear && node.segment.bias_bytes > 0)
+    need(BufferKind::bias, e.out * 4, 4);
   if (node.op == OpKind::conv2d) {
     const std::size_t scratch =
         kernels::conv2d_scratch_bytes(node.kernel, get_params<kernels::Conv2dParams>(t.params));
     if (scratch > 0) {
       const BoundBuffer& b = need(BufferKind::im2col, 0, 4);
       if (b.bytes_per_core < scratch) {
-        bad(w, "im2col buffer gives {} bytes per core, the kernel needs {}", b.bytes_per_core, scratch);
+        bad(w, "im2col buffer gives {} bytes per core, the kernel needs {}", b.bytes_per_core,
+            scratch);
       }
       if (uint64_t(b.bytes_per_core) * options.cores > b.bytes) {
-        bad(w, "im2col buffer of {} bytes holds fewer than {} cores x {} bytes", b.bytes, options.cores,
-            b.bytes_per_core);
+        bad(w, "im2col buffer of {} bytes holds fewer than {} cores x {} bytes", b.bytes,
+            options.cores, b.bytes_per_core);
       }
-      if (b.bytes_per_core % 4 != 0) bad(w, "im2col bytes_per_core {} is not a multiple of 4", b.bytes_per_core);
+      if (b.bytes_per_core % 4 != 0)
+        bad(w, "im2col bytes_per_core {} is not a multiple of 4", b.bytes_per_core);
     }
   }
   for (int a = 0; a < kNumBufferKinds; ++a) {
     for (int b = a + 1; b < kNumBufferKinds; ++b) {
       if (overlaps(t.buffers[a], t.buffers[b])) {
-        bad(w, "{} and {} buffers overlap", buffer_kind_name(BufferKind(a)), buffer_kind_name(BufferKind(b)));
+        bad(w, "{} and {} buffers overlap", buffer_kind_name(BufferKind(a)),
+            buffer_kind_name(BufferKind(b)));
       }
     }
   }
 
   // L1 side of every transfer inside one of this tile's buffers, so that no
   // copy can touch bytes the tile does not own (checked mode guards them).
-  const auto check_l1_side = [&](const DmaTransfer& x, bool destination, const char* what, std::size_t i) {
+  const auto check_l1_side = [&](const DmaTransfer& x, bool destination, const char* what,
+                                 std::size_t i) {
     const uint64_t base = destination ? x.dst_offset : x.src_offset;
     const uint64_t s1 = destination ? x.dst_stride_1 : x.src_stride_1;
     const uint64_t s2 = destination ? x.dst_stride_2 : x.src_stride_2;
     // validate_transfer() proved the extent lies inside L1: no overflow here.
-    const uint64_t end = base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes;
+    const uint64_t end =
+        base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes;
     for (const BoundBuffer& b : t.buffers) {
       if (b.present && base >= b.offset && end <= uint64_t{b.offset} + b.bytes) return;
     }
-    bad(w, "{}[{}]: L1 bytes [{}, {}) are not inside one of the tile's buffers", what, i, base, end);
+    bad(w, "{}[{}]: L1 bytes [{}, {}) are not inside one of the tile's buffers", what, i, base,
+        end);
   };
   t.dma_in_begin = static_cast<uint32_t>(node.tile_transfers.size());
   if (const auto* v = f.dma_in()) {
     for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-      node.tile_transfers.push_back(checked_transfer(v->Get(i), MemLevel::l2, MemLevel::l1, mem, w, "dma_in", i));
+      node.tile_transfers.push_back(
+          checked_transfer(v->Get(i), MemLevel::l2, MemLevel::l1, mem, w, "dma_in", i));
       check_l1_side(node.tile_transfers.back(), true, "dma_in", i);
     }
   }
@@ -423,7 +469,8 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   t.dma_out_begin = static_cast<uint32_t>(node.tile_transfers.size());
   if (const auto* v = f.dma_out()) {
     for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-      node.tile_transfers.push_back(checked_transfer(v->Get(i), MemLevel::l1, MemLevel::l2, mem, w, "dma_out", i));
+      node.tile_transfers.push_back(
+          checked_transfer(v->Get(i), MemLevel::l1, MemLevel::l2, mem, w, "dma_out", i));
       check_l1_side(node.tile_transfers.back(), false, "dma_out", i);
     }
   }
@@ -437,11 +484,13 @@ std::pair<uint64_t, uint64_t> l1_extent(const DmaTransfer& x) {
   const uint64_t base = l1_dst ? x.dst_offset : x.src_offset;
   const uint64_t s1 = l1_dst ? x.dst_stride_1 : x.src_stride_1;
   const uint64_t s2 = l1_dst ? x.dst_stride_2 : x.src_stride_2;
-  return {base, base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes};
+  return {base,
+          base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes};
 }
 
 bool touches(const BoundBuffer& b, std::pair<uint64_t, uint64_t> r) {
-  return b.present && b.bytes > 0 && r.first < uint64_t{b.offset} + b.bytes && uint64_t{b.offset} < r.second;
+  return b.present && b.bytes > 0 && r.first < uint64_t{b.offset} + b.bytes &&
+         uint64_t{b.offset} < r.second;
 }
 
 void schedule_tiles(BoundNode& node) {
@@ -454,8 +503,10 @@ void schedule_tiles(BoundNode& node) {
     }
     const BoundBuffer& prev_out = prev.buffer(BufferKind::output);
     if (prev.dma_out_count > 0 && prev_out.present) {
-      const std::pair<uint64_t, uint64_t> r{prev_out.offset, uint64_t{prev_out.offset} + prev_out.bytes};
-      t.wait_previous_out = touches(t.buffer(BufferKind::output), r) || touches(t.buffer(BufferKind::psum), r);
+      const std::pair<uint64_t, uint64_t> r{prev_out.offset,
+                                            uint64_t{prev_out.offset} + prev_out.bytes};
+      t.wait_previous_out =
+          touches(t.buffer(BufferKind::output), r) || touches(t.buffer(BufferKind::psum), r);
     }
   }
 }
@@ -483,7 +534,8 @@ ArenaSizes plan_arena_sizes(const LoadedPlan& plan) {
   if (t == nullptr) fail(ErrorCode::invalid_plan, "plan '{}': target missing", model);
   const auto check = [&](uint64_t v, uint64_t max, const char* what) {
     if (v == 0 || v > max) {
-      fail(ErrorCode::invalid_plan, "plan '{}': target.{} is {}, expected 1..{}", model, what, v, max);
+      fail(ErrorCode::invalid_plan, "plan '{}': target.{} is {}, expected 1..{}", model, what, v,
+           max);
     }
   };
   check(t->l1_bytes(), kMaxL1Bytes, "l1_bytes");
@@ -499,14 +551,16 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
   bp.dialect = p.dialect() ? p.dialect()->str() : "";
   const Where top{bp.model_name};
   bp.arenas = plan_arena_sizes(plan);
-  if (mem.size_bytes(MemLevel::l1) != bp.arenas.l1_bytes || mem.size_bytes(MemLevel::l2) != bp.arenas.l2_bytes ||
+  if (mem.size_bytes(MemLevel::l1) != bp.arenas.l1_bytes ||
+      mem.size_bytes(MemLevel::l2) != bp.arenas.l2_bytes ||
       mem.size_bytes(MemLevel::l3) != bp.arenas.l3_bytes) {
     fail(ErrorCode::internal, "bind: memories are not of the plan's target sizes");
   }
   bp.target_cores = p.target()->cores();
   if (options.cores < 1 || options.cores > bp.target_cores) {
-    fail(ErrorCode::invalid_config, "plan '{}': {} cores requested, the plan was compiled for 1..{}",
-         bp.model_name, options.cores, bp.target_cores);
+    fail(ErrorCode::invalid_config,
+         "plan '{}': {} cores requested, the plan was compiled for 1..{}", bp.model_name,
+         options.cores, bp.target_cores);
   }
   if (p.weights()) bp.weights.assign(p.weights()->begin(), p.weights()->end());
   if (p.weights_bytes() != bp.weights.size()) {
@@ -526,19 +580,23 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     t.dtype = plan_params::to_kernel(f->dtype());
     t.scale = f->scale();
     t.offset = f->offset(), t.bytes = f->bytes();
-    if (t.h <= 0 || t.w <= 0 || t.c <= 0) bad(top, "tensor {} '{}': shape {}x{}x{}", i, t.name, t.h, t.w, t.c);
+    if (t.h <= 0 || t.w <= 0 || t.c <= 0)
+      bad(top, "tensor {} '{}': shape {}x{}x{}", i, t.name, t.h, t.w, t.c);
     const uint64_t need = elems_bytes(uint64_t(t.h) * t.w * t.c, t.dtype);
-    if (need != t.bytes) bad(top, "tensor {} '{}': {} bytes, its shape needs {}", i, t.name, t.bytes, need);
+    if (need != t.bytes)
+      bad(top, "tensor {} '{}': {} bytes, its shape needs {}", i, t.name, t.bytes, need);
     if (f->level() != fb::MemLevel::l2) bad(top, "tensor {} '{}': level is not L2", i, t.name);
     if (!inside(t.offset, t.bytes, bp.arenas.l2_bytes)) {
-      bad(top, "tensor {} '{}': offset {} + {} bytes outside L2 ({} bytes)", i, t.name, t.offset, t.bytes,
-          bp.arenas.l2_bytes);
+      bad(top, "tensor {} '{}': offset {} + {} bytes outside L2 ({} bytes)", i, t.name, t.offset,
+          t.bytes, bp.arenas.l2_bytes);
     }
-    if (t.offset % 4 != 0) bad(top, "tensor {} '{}': offset {} is not 4-byte aligned", i, t.name, t.offset);
+    if (t.offset % 4 != 0)
+      bad(top, "tensor {} '{}': offset {} is not 4-byte aligned", i, t.name, t.offset);
     bp.tensors.push_back(std::move(t));
   }
   const auto tensor_id = [&](int id, const Where& w, const char* what) {
-    if (id < 0 || id >= n_tensors) bad(w, "{} tensor id {} out of range 0..{}", what, id, n_tensors - 1);
+    if (id < 0 || id >= n_tensors)
+      bad(w, "{} tensor id {} out of range 0..{}", what, id, n_tensors - 1);
     return id;
   };
   bp.input = tensor_id(p.input(), top, "input");
@@ -575,16 +633,19 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     }
     for (int id : *f->inputs()) {
       tensor_id(id, w, "input");
-      if (!produced[static_cast<std::size_t>(id)]) bad(w, "input tensor {} is not produced before it", id);
+      if (!produced[static_cast<std::size_t>(id)])
+        bad(w, "input tensor {} is not produced before it", id);
       node.inputs.push_back(id);
     }
     node.output = tensor_id(f->output(), w, "output");
-    if (produced[static_cast<std::size_t>(node.output)]) bad(w, "output tensor {} produced twice", node.output);
+    if (produced[static_cast<std::size_t>(node.output)])
+      bad(w, "output tensor {} produced twice", node.output);
     produced[static_cast<std::size_t>(node.output)] = true;
     for (int id : node.inputs) {
       const BoundTensor& a = bp.tensors[static_cast<std::size_t>(id)];
       const BoundTensor& o = bp.tensors[static_cast<std::size_t>(node.output)];
-      if (uint64_t{a.offset} < uint64_t{o.offset} + o.bytes && uint64_t{o.offset} < uint64_t{a.offset} + a.bytes) {
+      if (uint64_t{a.offset} < uint64_t{o.offset} + o.bytes &&
+          uint64_t{o.offset} < uint64_t{a.offset} + a.bytes) {
         bad(w, "output tensor {} overlaps input tensor {} in L2", node.output, id);
       }
     }
@@ -593,10 +654,12 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     bind_segment(bp, node, *f, mem, w);
     if (const auto* v = f->l3_prefetch()) {
       for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-        node.l3_prefetch.push_back(checked_transfer(v->Get(i), MemLevel::l3, MemLevel::l2, mem, w, "l3_prefetch", i));
+        node.l3_prefetch.push_back(
+            checked_transfer(v->Get(i), MemLevel::l3, MemLevel::l2, mem, w, "l3_prefetch", i));
       }
     }
-    if (!node.l3_prefetch.empty() && (!node.segment.present || node.segment.level != MemLevel::l3)) {
+    if (!node.l3_prefetch.empty() &&
+        (!node.segment.present || node.segment.level != MemLevel::l3)) {
       bad(w, "l3_prefetch without a segment in L3");
     }
     if (f->tiles() == nullptr || f->tiles()->size() == 0) bad(w, "no tiles");

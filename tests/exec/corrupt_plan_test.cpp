@@ -23,11 +23,14 @@ std::vector<uint8_t> small_plan() {
 
 // Loads and binds `bytes`; returns the error code (or nullopt when the
 // plan binds and runs).
-std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode, std::string* message = nullptr,
-                                 bool checked = true) {
+std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode,
+                                 std::string* message = nullptr, bool checked = true) {
   try {
     runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"),
-                         ExecOptions{.mode = mode, .cores = 2, .host_threads = 2, .checked = checked && mode == ExecMode::emulate});
+                         ExecOptions{.mode = mode,
+                                     .cores = 2,
+                                     .host_threads = 2,
+                                     .checked = checked && mode == ExecMode::emulate});
     const auto& in = ex.input_tensor();
     std::vector<std::byte> input(in.bytes, std::byte{7});
     ex.run(input);
@@ -89,7 +92,8 @@ TEST(CorruptPlans, BitFlipsNeverCrash) {
     if (code) {
       // Values the verifier cannot judge (a weight, a requant constant) may
       // still produce a plan that runs; anything else is a plan error.
-      EXPECT_TRUE(*code == ErrorCode::invalid_plan || *code == ErrorCode::invalid_config) << message;
+      EXPECT_TRUE(*code == ErrorCode::invalid_plan || *code == ErrorCode::invalid_config)
+          << message;
       ++rejected;
     }
   }
@@ -104,33 +108,38 @@ TEST(CorruptPlans, WrongIdentifierIsInvalidPlan) {
 }
 
 TEST(CorruptPlans, WrongVersionIsInvalidPlan) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.schema_version = kPlanSchemaVersion + 1; }),
-                      "schema version");
+  expect_invalid_plan(
+      edited(small_plan(), [](fb::PlanT& p) { p.schema_version = kPlanSchemaVersion + 1; }),
+      "schema version");
 }
 
 TEST(CorruptPlans, TensorOutsideL2) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.tensors[0]->offset = p.target->l2_bytes - 4; }),
-                      "outside L2");
+  expect_invalid_plan(
+      edited(small_plan(), [](fb::PlanT& p) { p.tensors[0]->offset = p.target->l2_bytes - 4; }),
+      "outside L2");
 }
 
 TEST(CorruptPlans, TileBufferOutsideL1) {
-  expect_invalid_plan(edited(small_plan(),
-                             [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->offset = p.target->l1_bytes; }),
-                      "outside L1");
+  expect_invalid_plan(
+      edited(small_plan(),
+             [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->offset = p.target->l1_bytes; }),
+      "outside L1");
 }
 
 TEST(CorruptPlans, TileBufferTooSmall) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->bytes = 1; }),
-                      "the params need");
+  expect_invalid_plan(
+      edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->tiles[0]->buffers[0]->bytes = 1; }),
+      "the params need");
 }
 
 TEST(CorruptPlans, DmaOutsideArena) {
   expect_invalid_plan(edited(small_plan(),
                              [](fb::PlanT& p) {
                                auto& t = p.nodes[0]->tiles[0]->dma_in[0];
-                               t = fb::DmaTransfer(t.src_level(), p.target->l2_bytes - 1, t.dst_level(),
-                                                   t.dst_offset(), t.inner_bytes(), t.count_1(), t.src_stride_1(),
-                                                   t.dst_stride_1(), t.count_2(), t.src_stride_2(), t.dst_stride_2());
+                               t = fb::DmaTransfer(t.src_level(), p.target->l2_bytes - 1,
+                                                   t.dst_level(), t.dst_offset(), t.inner_bytes(),
+                                                   t.count_1(), t.src_stride_1(), t.dst_stride_1(),
+                                                   t.count_2(), t.src_stride_2(), t.dst_stride_2());
                              }),
                       "dma_in[0]");
 }
@@ -139,23 +148,26 @@ TEST(CorruptPlans, DmaWrongDirection) {
   expect_invalid_plan(edited(small_plan(),
                              [](fb::PlanT& p) {
                                auto& t = p.nodes[0]->tiles[0]->dma_out[0];
-                               t = fb::DmaTransfer(t.dst_level(), t.dst_offset(), t.src_level(), t.src_offset(),
-                                                   t.inner_bytes(), t.count_1(), t.dst_stride_1(), t.src_stride_1(),
-                                                   t.count_2(), t.dst_stride_2(), t.src_stride_2());
+                               t = fb::DmaTransfer(t.dst_level(), t.dst_offset(), t.src_level(),
+                                                   t.src_offset(), t.inner_bytes(), t.count_1(),
+                                                   t.dst_stride_1(), t.src_stride_1(), t.count_2(),
+                                                   t.dst_stride_2(), t.src_stride_2());
                              }),
                       "expected L1 -> L2");
 }
 
 TEST(CorruptPlans, UnknownKernelId) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->kernel = 200; }), "kernel table");
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->kernel = 200; }),
+                      "kernel table");
 }
 
 TEST(CorruptPlans, KernelOfAnotherOp) {
   expect_invalid_plan(edited(small_plan(),
                              [](fb::PlanT& p) {
-                               p.nodes[0]->kernel = static_cast<uint8_t>(
-                                   p.nodes[0]->op == fb::OpType::maxpool ? kernels::KernelId::add_howo
-                                                                         : kernels::KernelId::maxpool_ho);
+                               p.nodes[0]->kernel =
+                                   static_cast<uint8_t>(p.nodes[0]->op == fb::OpType::maxpool
+                                                            ? kernels::KernelId::add_howo
+                                                            : kernels::KernelId::maxpool_ho);
                              }),
                       "does not run this op");
 }
@@ -165,7 +177,8 @@ TEST(CorruptPlans, SegmentOutsideWeightsBlob) {
                              [](fb::PlanT& p) {
                                for (auto& n : p.nodes) {
                                  if (n->segment) {
-                                   n->segment->blob_offset = static_cast<uint32_t>(p.weights.size());
+                                   n->segment->blob_offset =
+                                       static_cast<uint32_t>(p.weights.size());
                                    return;
                                  }
                                }
@@ -174,11 +187,13 @@ TEST(CorruptPlans, SegmentOutsideWeightsBlob) {
 }
 
 TEST(CorruptPlans, TensorIdOutOfRange) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->output = 1000; }), "out of range");
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.nodes[0]->output = 1000; }),
+                      "out of range");
 }
 
 TEST(CorruptPlans, HugeTargetArenaIsRefused) {
-  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }), "l3_bytes");
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }),
+                      "l3_bytes");
 }
 
 TEST(CorruptPlans, InvalidTileParams) {

@@ -6,8 +6,8 @@
 #include "exec_support.h"
 #include "random_net.h"
 #include "wren/backend/report.h"
-#include "wren/frontend/import.h"
 #include "wren/base/data_path.h"
+#include "wren/frontend/import.h"
 
 namespace wren::exec_test {
 namespace {
@@ -52,7 +52,8 @@ void expect_counters_match_report(const std::vector<uint8_t>& bytes, const ExecO
     EXPECT_EQ(c.dma.transfers(MemLevel::l2, MemLevel::l1), f.l2_l1_transfers);
     EXPECT_EQ(c.dma.transfers(MemLevel::l1, MemLevel::l2), f.l1_l2_transfers);
     EXPECT_EQ(c.dma.transfers(MemLevel::l3, MemLevel::l2), f.l3_l2_transfers);
-    EXPECT_EQ(c.dma.bytes(MemLevel::l2, MemLevel::l2) + c.dma.bytes(MemLevel::l1, MemLevel::l1), 0u);
+    EXPECT_EQ(c.dma.bytes(MemLevel::l2, MemLevel::l2) + c.dma.bytes(MemLevel::l1, MemLevel::l1),
+              0u);
     EXPECT_EQ(c.kernel_calls, l.tiles);  // one fork per tile
     EXPECT_EQ(c.macs, l.macs);
   }
@@ -106,7 +107,8 @@ TEST(Counters, L3StreamedWeightsEqualTheReport) {
   const std::vector<uint8_t> bytes = backend::compile_graph(heavy_weights_graph(), t).plan_bytes;
   const LoadedPlan plan = load_plan_bytes(bytes, "heavy");
   int streamed = 0;
-  for (const fb::Node* n : *plan->nodes()) streamed += n->l3_prefetch() && n->l3_prefetch()->size() > 0;
+  for (const fb::Node* n : *plan->nodes())
+    streamed += n->l3_prefetch() && n->l3_prefetch()->size() > 0;
   ASSERT_GT(streamed, 0) << "the test needs weights in L3";
   expect_counters_match_report(bytes, ExecOptions{.cores = 2, .host_threads = 2, .checked = true});
   expect_counters_match_report(bytes, ExecOptions{.cores = 8, .host_threads = 1});
@@ -121,18 +123,22 @@ TEST(Counters, L3StreamedWeightsGiveTheReferenceBits) {
   const ir::TensorData input = random_input(g.tensor(g.input), 11);
   const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
   for (ExecMode mode : {ExecMode::emulate, ExecMode::fast}) {
-    runtime::Executor ex =
-        make_executor(bytes, ExecOptions{.mode = mode, .cores = 8, .host_threads = 2, .checked = true,
-                                         .keep_layer_outputs = true});
+    runtime::Executor ex = make_executor(bytes, ExecOptions{.mode = mode,
+                                                            .cores = 8,
+                                                            .host_threads = 2,
+                                                            .checked = true,
+                                                            .keep_layer_outputs = true});
     const runtime::RunResult& r = ex.run(as_bytes(input));
-    for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_TRUE(same_layer(r.layers[i], expected[i]));
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      EXPECT_TRUE(same_layer(r.layers[i], expected[i]));
   }
 }
 
 TEST(Counters, FastModeCountsOneKernelCallPerLayerAndNoDma) {
   const ir::Graph g = RandomNetBuilder(3).build();
   const std::vector<uint8_t> bytes = compile(g, 3000);
-  runtime::Executor ex = make_executor(bytes, ExecOptions{.mode = ExecMode::fast, .host_threads = 2});
+  runtime::Executor ex =
+      make_executor(bytes, ExecOptions{.mode = ExecMode::fast, .host_threads = 2});
   std::vector<std::byte> input(ex.input_tensor().bytes, std::byte{1});
   const runtime::RunResult& r = ex.run(input);
   ASSERT_EQ(r.counters.size(), g.ops.size());

@@ -33,23 +33,27 @@ inline std::vector<uint8_t> compile(const ir::Graph& g, uint32_t l1_budget_bytes
   return backend::compile_graph(g, target_with_budget(l1_budget_bytes)).plan_bytes;
 }
 
-inline runtime::Executor make_executor(const std::vector<uint8_t>& plan, const runtime::ExecOptions& o) {
+inline runtime::Executor make_executor(const std::vector<uint8_t>& plan,
+                                       const runtime::ExecOptions& o) {
   return runtime::Executor(load_plan_bytes(plan, "test.wplan"), o);
 }
 
-inline std::span<const std::byte> as_bytes(const ir::TensorData& t) { return t.bytes; }
+inline std::span<const std::byte> as_bytes(const ir::TensorData& t) {
+  return t.bytes;
+}
 
 inline std::string describe(const runtime::ExecOptions& o) {
-  return fmt::format("{} cores {} threads {}{}", runtime::exec_mode_name(o.mode), o.cores, o.host_threads,
-                     o.checked ? " checked" : "");
+  return fmt::format("{} cores {} threads {}{}", runtime::exec_mode_name(o.mode), o.cores,
+                     o.host_threads, o.checked ? " checked" : "");
 }
 
 // Element-by-element comparison of a layer with the reference; names the
 // first differing (h, w, c).
-inline ::testing::AssertionResult same_layer(const runtime::LayerOutput& actual, const ir::TensorData& expected) {
+inline ::testing::AssertionResult same_layer(const runtime::LayerOutput& actual,
+                                             const ir::TensorData& expected) {
   if (static_cast<long long>(actual.values.size()) != expected.elements()) {
-    return ::testing::AssertionFailure() << actual.name << ": " << actual.values.size() << " elements, expected "
-                                         << expected.elements();
+    return ::testing::AssertionFailure() << actual.name << ": " << actual.values.size()
+                                         << " elements, expected " << expected.elements();
   }
   long long mismatches = 0, first = -1;
   for (std::size_t i = 0; i < actual.values.size(); ++i) {
@@ -59,11 +63,13 @@ inline ::testing::AssertionResult same_layer(const runtime::LayerOutput& actual,
     }
   }
   if (mismatches == 0) return ::testing::AssertionSuccess();
-  const long long c = first % actual.c, w = first / actual.c % actual.w, h = first / actual.c / actual.w;
-  return ::testing::AssertionFailure() << actual.name << ": " << mismatches << " of " << actual.values.size()
-                                       << " differ, first at (" << h << "," << w << "," << c << ") expected "
-                                       << expected.at(static_cast<std::size_t>(first)) << " actual "
-                                       << actual.values[static_cast<std::size_t>(first)];
+  const long long c = first % actual.c, w = first / actual.c % actual.w,
+                  h = first / actual.c / actual.w;
+  return ::testing::AssertionFailure()
+         << actual.name << ": " << mismatches << " of " << actual.values.size()
+         << " differ, first at (" << h << "," << w << "," << c << ") expected "
+         << expected.at(static_cast<std::size_t>(first)) << " actual "
+         << actual.values[static_cast<std::size_t>(first)];
 }
 
 }  // namespace wren::exec_test

@@ -1,6 +1,8 @@
 // nemo-dronet and quantlab-dronet-v3 compiled at three L1 budgets and run in
 // both modes with 1, 2 and 8 emulated cores and 1, 2 and 8 host threads:
 // every layer equals DORY's golden activations, element by element.
+#include "wren/frontend/golden.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,7 +12,6 @@
 #include "exec_support.h"
 #include "wren/base/data_path.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/frontend/import.h"
 
 namespace wren::exec_test {
@@ -23,7 +24,7 @@ using runtime::ExecOptions;
 struct Model {
   ir::Graph graph;
   ir::TensorData input;
-  std::vector<formats::GoldenTensor> golden;  // golden[i]: output of op i
+  std::vector<formats::GoldenTensor> golden;       // golden[i]: output of op i
   std::map<uint32_t, std::vector<uint8_t>> plans;  // by L1 budget
 };
 
@@ -45,7 +46,8 @@ class GoldenExec : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     nemo_ = std::make_unique<Model>(load_model("nemo-dronet", "model_int.onnx"));
-    quantlab_ = std::make_unique<Model>(load_model("quantlab-dronet-v3", "DRONETV3_ql_integerized.onnx"));
+    quantlab_ =
+        std::make_unique<Model>(load_model("quantlab-dronet-v3", "DRONETV3_ql_integerized.onnx"));
   }
   static void TearDownTestSuite() {
     nemo_.reset();
@@ -64,9 +66,9 @@ class GoldenExec : public ::testing::Test {
       const runtime::LayerOutput& l = r.layers[i];
       const auto c = frontend::compare_with_golden(
           ir::TensorData::from_values({l.h, l.w, l.c}, l.dtype, l.values), m.golden[i]);
-      EXPECT_EQ(c.mismatches, 0) << "layer " << i << " " << l.name << " first at (" << c.first_h << ","
-                                 << c.first_w << "," << c.first_c << ") expected " << c.expected << " actual "
-                                 << c.actual;
+      EXPECT_EQ(c.mismatches, 0) << "layer " << i << " " << l.name << " first at (" << c.first_h
+                                 << "," << c.first_w << "," << c.first_c << ") expected "
+                                 << c.expected << " actual " << c.actual;
       exact += c.ok() ? 1 : 0;
     }
     EXPECT_EQ(exact, static_cast<int>(m.golden.size()));
@@ -82,16 +84,19 @@ class GoldenExec : public ::testing::Test {
       int cores, threads;
       bool checked;
     };
-    const std::map<uint32_t, std::vector<Config>> emulate{
-        {64000u, {{8, 8, true}, {1, 1, false}}},
-        {32000u, {{2, 2, true}, {8, 2, false}}},
-        {16000u, {{8, 1, true}, {2, 1, false}}}};
+    const std::map<uint32_t, std::vector<Config>> emulate{{64000u, {{8, 8, true}, {1, 1, false}}},
+                                                          {32000u, {{2, 2, true}, {8, 2, false}}},
+                                                          {16000u, {{8, 1, true}, {2, 1, false}}}};
     const std::map<uint32_t, int> fast_threads{{64000u, 8}, {32000u, 2}, {16000u, 1}};
     for (const Config& c : emulate.at(budget)) {
-      expect_golden(m, budget, ExecOptions{.mode = ExecMode::emulate, .cores = c.cores, .host_threads = c.threads,
-                                           .checked = c.checked});
+      expect_golden(m, budget,
+                    ExecOptions{.mode = ExecMode::emulate,
+                                .cores = c.cores,
+                                .host_threads = c.threads,
+                                .checked = c.checked});
     }
-    expect_golden(m, budget, ExecOptions{.mode = ExecMode::fast, .host_threads = fast_threads.at(budget)});
+    expect_golden(m, budget,
+                  ExecOptions{.mode = ExecMode::fast, .host_threads = fast_threads.at(budget)});
   }
 
   static std::unique_ptr<Model> nemo_, quantlab_;
@@ -100,17 +105,30 @@ class GoldenExec : public ::testing::Test {
 std::unique_ptr<Model> GoldenExec::nemo_;
 std::unique_ptr<Model> GoldenExec::quantlab_;
 
-TEST_F(GoldenExec, NemoDronetL1Budget64000) { run_matrix(*nemo_, 64000); }
-TEST_F(GoldenExec, NemoDronetL1Budget32000) { run_matrix(*nemo_, 32000); }
-TEST_F(GoldenExec, NemoDronetL1Budget16000) { run_matrix(*nemo_, 16000); }
-TEST_F(GoldenExec, QuantlabDronetV3L1Budget64000) { run_matrix(*quantlab_, 64000); }
-TEST_F(GoldenExec, QuantlabDronetV3L1Budget32000) { run_matrix(*quantlab_, 32000); }
-TEST_F(GoldenExec, QuantlabDronetV3L1Budget16000) { run_matrix(*quantlab_, 16000); }
+TEST_F(GoldenExec, NemoDronetL1Budget64000) {
+  run_matrix(*nemo_, 64000);
+}
+TEST_F(GoldenExec, NemoDronetL1Budget32000) {
+  run_matrix(*nemo_, 32000);
+}
+TEST_F(GoldenExec, NemoDronetL1Budget16000) {
+  run_matrix(*nemo_, 16000);
+}
+TEST_F(GoldenExec, QuantlabDronetV3L1Budget64000) {
+  run_matrix(*quantlab_, 64000);
+}
+TEST_F(GoldenExec, QuantlabDronetV3L1Budget32000) {
+  run_matrix(*quantlab_, 32000);
+}
+TEST_F(GoldenExec, QuantlabDronetV3L1Budget16000) {
+  run_matrix(*quantlab_, 16000);
+}
 
 TEST_F(GoldenExec, TighterBudgetsMeanMoreTiles) {
   const auto tiles = [](const std::vector<uint8_t>& plan) {
     std::size_t n = 0;
-    for (const fb::Node* node : *load_plan_bytes(plan, "t").plan()->nodes()) n += node->tiles()->size();
+    for (const fb::Node* node : *load_plan_bytes(plan, "t").plan()->nodes())
+      n += node->tiles()->size();
     return n;
   };
   EXPECT_LT(tiles(nemo_->plans.at(64000)), tiles(nemo_->plans.at(16000)));
@@ -121,13 +139,17 @@ TEST_F(GoldenExec, CheckedModeGivesTheSameBitsWithAnotherPoisonSeed) {
   // A read of never-written L1 would show as a difference between seeds.
   for (uint32_t seed : {1u, 0xDEADBEEFu}) {
     expect_golden(*nemo_, 16000,
-                  ExecOptions{.mode = ExecMode::emulate, .cores = 8, .host_threads = 2, .checked = true,
+                  ExecOptions{.mode = ExecMode::emulate,
+                              .cores = 8,
+                              .host_threads = 2,
+                              .checked = true,
                               .poison_seed = seed});
   }
 }
 
 TEST_F(GoldenExec, RunningTwiceGivesTheSameOutputs) {
-  runtime::Executor ex = make_executor(nemo_->plans.at(32000), ExecOptions{.cores = 8, .host_threads = 2});
+  runtime::Executor ex =
+      make_executor(nemo_->plans.at(32000), ExecOptions{.cores = 8, .host_threads = 2});
   const std::vector<int32_t> first = ex.run(as_bytes(nemo_->input)).outputs;
   const std::vector<int32_t> second = ex.run(as_bytes(nemo_->input)).outputs;
   EXPECT_EQ(first, second);

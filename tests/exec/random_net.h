@@ -11,6 +11,7 @@
 #include <string>
 
 #include "wren/ir/ir.h"
+#include "wren/ir/reference_executor.h"
 
 namespace wren::exec_test {
 
@@ -52,12 +53,14 @@ class RandomNetBuilder {
   kernels::Requant requant(int channels, int64_t window, ir::DType out) {
     kernels::Requant rq;
     // acc grows like sqrt(window) * 64 * 64; aim the result at about +-128.
-    const int64_t spread = std::max<int64_t>(1, static_cast<int64_t>(std::sqrt(static_cast<double>(window))) * 4096);
+    const int64_t spread =
+        std::max<int64_t>(1, static_cast<int64_t>(std::sqrt(static_cast<double>(window))) * 4096);
     for (int c = 0; c < channels; ++c) {
       rq.mul.push_back(uniform(64, 255));
       rq.add.push_back(uniform(-20000, 20000));
     }
-    rq.shift = std::max(0, static_cast<int>(std::bit_width(static_cast<uint64_t>(spread * 255 / 128))));
+    rq.shift =
+        std::max(0, static_cast<int>(std::bit_width(static_cast<uint64_t>(spread * 255 / 128))));
     rq.lo = kernels::dtype_min(out);
     rq.hi = kernels::dtype_max(out);
     return rq;

@@ -1,10 +1,11 @@
 // Random networks compiled at random L1 budgets: tiled emulation (random
 // cores and host threads, checked mode) == untiled reference executor ==
 // fast mode, every layer, bit for bit.
+#include "random_net.h"
+
 #include <gtest/gtest.h>
 
 #include "exec_support.h"
-#include "random_net.h"
 #include "wren/base/error.h"
 
 namespace wren::exec_test {
@@ -29,7 +30,8 @@ std::vector<uint8_t> compile_somewhere(const ir::Graph& g, std::mt19937& rng, ui
 
 void expect_same_layers(const runtime::RunResult& r, const std::vector<ir::TensorData>& expected) {
   ASSERT_EQ(r.layers.size(), expected.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_TRUE(same_layer(r.layers[i], expected[i])) << "layer " << i;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    EXPECT_TRUE(same_layer(r.layers[i], expected[i])) << "layer " << i;
 }
 
 TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
@@ -46,11 +48,14 @@ TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
     const int cores_choice[] = {1, 2, 3, 5, 8};
     const int cores = cores_choice[rng() % 5];
     const int threads = 1 + static_cast<int>(rng() % static_cast<uint32_t>(cores));
-    SCOPED_TRACE(fmt::format("net {} seed {} budget {} cores {} threads {}", n, seed, budget, cores, threads));
+    SCOPED_TRACE(fmt::format("net {} seed {} budget {} cores {} threads {}", n, seed, budget, cores,
+                             threads));
     {
-      runtime::Executor ex = make_executor(
-          plan, ExecOptions{.mode = ExecMode::emulate, .cores = cores, .host_threads = threads, .checked = true,
-                            .keep_layer_outputs = true});
+      runtime::Executor ex = make_executor(plan, ExecOptions{.mode = ExecMode::emulate,
+                                                             .cores = cores,
+                                                             .host_threads = threads,
+                                                             .checked = true,
+                                                             .keep_layer_outputs = true});
       expect_same_layers(ex.run(as_bytes(input)), expected);
       std::size_t tiles = 0;
       for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();
@@ -58,7 +63,8 @@ TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
     }
     {
       runtime::Executor ex = make_executor(
-          plan, ExecOptions{.mode = ExecMode::fast, .host_threads = threads, .keep_layer_outputs = true});
+          plan,
+          ExecOptions{.mode = ExecMode::fast, .host_threads = threads, .keep_layer_outputs = true});
       expect_same_layers(ex.run(as_bytes(input)), expected);
     }
     if (::testing::Test::HasFailure()) break;
@@ -76,11 +82,14 @@ TEST(RandomNets, EveryHostIsaGivesTheReferenceBits) {
     const std::vector<uint8_t> plan = compile_somewhere(g, rng, budget);
     const ir::TensorData input = random_input(g.tensor(g.input), seed);
     const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
-    for (auto isa : {kernels::host::Isa::portable, kernels::host::Isa::avx2, kernels::host::Isa::avx512_vnni}) {
+    for (auto isa : {kernels::host::Isa::portable, kernels::host::Isa::avx2,
+                     kernels::host::Isa::avx512_vnni}) {
       if (!kernels::host::isa_supported(isa)) continue;
       SCOPED_TRACE(fmt::format("net {} isa {}", n, kernels::host::isa_name(isa)));
       runtime::Executor ex = make_executor(
-          plan, ExecOptions{.mode = ExecMode::fast, .host_threads = 2, .keep_layer_outputs = true, .isa = isa});
+          plan,
+          ExecOptions{
+              .mode = ExecMode::fast, .host_threads = 2, .keep_layer_outputs = true, .isa = isa});
       expect_same_layers(ex.run(as_bytes(input)), expected);
     }
   }

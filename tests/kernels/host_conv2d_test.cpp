@@ -53,19 +53,25 @@ Case random_case(std::mt19937& rng) {
 }
 
 std::vector<uint8_t> run_ref(const Case& c) {
-  std::vector<uint8_t> out(static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c * dtype_bytes(c.p.out_type));
-  conv2d_ref(c.p, Conv2dData{c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(), c.rq.view(), out.data()});
+  std::vector<uint8_t> out(static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c *
+                           dtype_bytes(c.p.out_type));
+  conv2d_ref(c.p, Conv2dData{c.in.data(), c.w.data(), c.acc_in.empty() ? nullptr : c.acc_in.data(),
+                             c.rq.view(), out.data()});
   return out;
 }
 
 std::vector<uint8_t> run_host(const Case& c, Isa isa, int cores) {
   const host::PackedConv2d packed = host::pack_conv2d(c.p, c.w.data(), isa);
-  std::vector<uint8_t> out(static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c * dtype_bytes(c.p.out_type), 0xCD);
+  std::vector<uint8_t> out(
+      static_cast<std::size_t>(c.p.out_h) * c.p.out_w * c.p.out_c * dtype_bytes(c.p.out_type),
+      0xCD);
   const std::size_t per_core = host::host_conv2d_scratch_bytes(packed);
   std::vector<std::byte> scratch(per_core * static_cast<std::size_t>(cores));
-  const Conv2dData d{c.in.data(), nullptr, c.acc_in.empty() ? nullptr : c.acc_in.data(), c.rq.view(), out.data()};
+  const Conv2dData d{c.in.data(), nullptr, c.acc_in.empty() ? nullptr : c.acc_in.data(),
+                     c.rq.view(), out.data()};
   for (int core = 0; core < cores; ++core) {
-    host::host_conv2d(KernelCtx{core, cores, std::span(scratch.data() + core * per_core, per_core)}, packed, d);
+    host::host_conv2d(KernelCtx{core, cores, std::span(scratch.data() + core * per_core, per_core)},
+                      packed, d);
   }
   return out;
 }
@@ -82,9 +88,10 @@ TEST(HostConv2d, EveryIsaMatchesTheReferenceOnRandomShapes) {
       const std::vector<uint8_t> expected = run_ref(c);
       const int cores = 1 + n % 4;
       EXPECT_EQ(run_host(c, isa, cores), expected)
-          << host::isa_name(isa) << " case " << n << " " << c.p.in_h << "x" << c.p.in_w << "x" << c.p.in_c << " k "
-          << c.p.k_h << "x" << c.p.k_w << " s " << c.p.stride_h << "," << c.p.stride_w << " out_c " << c.p.out_c
-          << " in " << dtype_name(c.p.in_type) << " out " << dtype_name(c.p.out_type) << " cores " << cores;
+          << host::isa_name(isa) << " case " << n << " " << c.p.in_h << "x" << c.p.in_w << "x"
+          << c.p.in_c << " k " << c.p.k_h << "x" << c.p.k_w << " s " << c.p.stride_h << ","
+          << c.p.stride_w << " out_c " << c.p.out_c << " in " << dtype_name(c.p.in_type) << " out "
+          << dtype_name(c.p.out_type) << " cores " << cores;
     }
   }
   EXPECT_GE(isas, 1);

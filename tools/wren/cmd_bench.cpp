@@ -34,8 +34,10 @@ struct BenchOptions {
 void run_bench(const BenchOptions& o) {
   const auto mode = runtime::exec_mode_from_name(o.mode);
   if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
-  if (o.iterations < 1 || o.warmup < 0) fail(ErrorCode::usage, "--iterations must be >= 1 and --warmup >= 0");
-  if (o.format != "text" && o.format != "json") fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
+  if (o.iterations < 1 || o.warmup < 0)
+    fail(ErrorCode::usage, "--iterations must be >= 1 and --warmup >= 0");
+  if (o.format != "text" && o.format != "json")
+    fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
   runtime::ExecOptions options;
   options.mode = *mode;
   options.cores = o.cores;
@@ -55,7 +57,8 @@ void run_bench(const BenchOptions& o) {
   for (int i = 0; i < o.iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     ex.run(input);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   const std::size_t n = ms.size();
@@ -74,10 +77,11 @@ void run_bench(const BenchOptions& o) {
     fmt::print("{}\n", j.dump(2));
     return;
   }
-  fmt::print("{} ({} mode{}): median {:.3f} ms, min {:.3f} ms over {} runs ({} warm-up)\n", ex.plan().model_name,
-             runtime::exec_mode_name(options.mode),
-             options.mode == runtime::ExecMode::fast ? fmt::format(", {}", kernels::host::isa_name(ex.isa()))
-                                                     : fmt::format(", {} cores", options.cores),
+  fmt::print("{} ({} mode{}): median {:.3f} ms, min {:.3f} ms over {} runs ({} warm-up)\n",
+             ex.plan().model_name, runtime::exec_mode_name(options.mode),
+             options.mode == runtime::ExecMode::fast
+                 ? fmt::format(", {}", kernels::host::isa_name(ex.isa()))
+                 : fmt::format(", {} cores", options.cores),
              median, ms.front(), o.iterations, o.warmup);
 }
 
@@ -92,7 +96,8 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--warmup", opts->warmup, "untimed runs first (default 5)");
   cmd->add_option("--cores", opts->cores, "emulated cluster cores (1..8)");
   cmd->add_option("--threads", opts->threads, "host threads (default: all, at most 8)");
-  cmd->add_option("--input", opts->input, "input image or DORY input.txt (default: a fixed pattern)");
+  cmd->add_option("--input", opts->input,
+                  "input image or DORY input.txt (default: a fixed pattern)");
   cmd->add_option("--format", opts->format, "text or json");
   cmd->callback([opts] { run_bench(*opts); });
 }

@@ -118,7 +118,8 @@ void run_plan(const RunOptions& o) {
 
 void add_run_command(CLI::App& app) {
   auto opts = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "execute a plan on the emulated GAP8 (or in fast mode)");
+  CLI::App* cmd =
+      app.add_subcommand("run", "execute a plan on the emulated GAP8 (or in fast mode)");
   cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
   cmd->add_option("--input", opts->input, "PGM/PNG/JPEG image or DORY input.txt")->required();
   cmd->add_option("--mode", opts->mode, "emulate (tiled, DMA, cluster) or fast (host kernels)");

@@ -27,7 +27,8 @@ InputContext input_context(const std::string& manifest);
 // The input tensor's bytes: a DORY input file (.txt) or a grayscale image
 // (200x200, or a camera frame cropped by `context.crop`). Error(invalid_data)
 // naming the file when it does not fit the plan's input tensor.
-std::vector<std::byte> read_network_input(const std::filesystem::path& file, const runtime::BoundTensor& input,
+std::vector<std::byte> read_network_input(const std::filesystem::path& file,
+                                          const runtime::BoundTensor& input,
                                           const InputContext& context);
 
 }  // namespace wren::cli

@@ -44,7 +44,8 @@ struct Acc {
           sum[lane] += t;
         }
       }
-      for (int lane = 0; lane < kLanes; ++lane) acc.v[p][j * kLanes + lane] = static_cast<int32_t>(sum[lane]);
+      for (int lane = 0; lane < kLanes; ++lane)
+        acc.v[p][j * kLanes + lane] = static_cast<int32_t>(sum[lane]);
     }
   }
 }
@@ -54,13 +55,13 @@ void dot_block_portable(const uint8_t* col, int k4, const int8_t* w, int blocks,
 }
 
 __attribute__((target("avx2,fma"))) void dot_block_avx2(const uint8_t* col, int k4, const int8_t* w,
-                                                         int blocks, Acc& acc) {
+                                                        int blocks, Acc& acc) {
   dot_block_generic(col, k4, w, blocks, acc);
 }
 
-__attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const uint8_t* col, int k4,
-                                                                            const int8_t* w, int blocks,
-                                                                            Acc& acc) {
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const uint8_t* col,
+                                                                           int k4, const int8_t* w,
+                                                                           int blocks, Acc& acc) {
   const std::size_t block_stride = static_cast<std::size_t>(k4) * kLanes;
   const int steps = k4 / 4;
   if (blocks == 2) {
@@ -106,8 +107,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
 // integer steps as the scalar epilogue (int64 requantize, clamp to [lo, hi],
 // saturate to the storage type).
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store16_avx512(
-    const int32_t* acc, const int32_t* correction, const int32_t* acc_in, const RequantView& rq, DType type,
-    void* out, std::size_t index, int o, int n) {
+    const int32_t* acc, const int32_t* correction, const int32_t* acc_in, const RequantView& rq,
+    DType type, void* out, std::size_t index, int o, int n) {
   const __mmask16 m16 = static_cast<__mmask16>((1u << n) - 1u);
   __m512i v = _mm512_loadu_si512(acc);
   if (correction) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, correction + o));
@@ -121,17 +122,22 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store16_avx51
   __m256i half[2];
   for (int h = 0; h < 2; ++h) {
     const int first = h * 8;
-    const __mmask8 m8 = static_cast<__mmask8>(n > first ? ((1u << std::min(8, n - first)) - 1u) : 0u);
-    const __m512i x = _mm512_cvtepi32_epi64(h == 0 ? _mm512_castsi512_si256(v) : _mm512_extracti64x4_epi64(v, 1));
-    const __m512i mul = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.mul + o + first) : _mm512_set1_epi64(rq.mul[0]);
-    const __m512i add = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.add + o + first) : _mm512_set1_epi64(rq.add[0]);
+    const __mmask8 m8 =
+        static_cast<__mmask8>(n > first ? ((1u << std::min(8, n - first)) - 1u) : 0u);
+    const __m512i x =
+        _mm512_cvtepi32_epi64(h == 0 ? _mm512_castsi512_si256(v) : _mm512_extracti64x4_epi64(v, 1));
+    const __m512i mul = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.mul + o + first)
+                                       : _mm512_set1_epi64(rq.mul[0]);
+    const __m512i add = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.add + o + first)
+                                       : _mm512_set1_epi64(rq.add[0]);
     __m512i y = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(x, mul), add), shift);
     y = _mm512_min_epi64(_mm512_max_epi64(y, lo), hi);
     half[h] = _mm512_cvtepi64_epi32(y);
   }
   __m512i r = _mm512_inserti64x4(_mm512_castsi256_si512(half[0]), half[1], 1);
   const bool is_u8 = type == DType::u8;
-  r = _mm512_min_epi32(_mm512_max_epi32(r, _mm512_set1_epi32(is_u8 ? 0 : -128)), _mm512_set1_epi32(is_u8 ? 255 : 127));
+  r = _mm512_min_epi32(_mm512_max_epi32(r, _mm512_set1_epi32(is_u8 ? 0 : -128)),
+                       _mm512_set1_epi32(is_u8 ? 255 : 127));
   _mm_mask_storeu_epi8(static_cast<uint8_t*>(out) + index, m16, _mm512_cvtepi32_epi8(r));
 }
 #pragma GCC diagnostic pop
@@ -147,7 +153,9 @@ DotFn dot_function(Isa isa) {
   return dot_block_portable;
 }
 
-std::size_t col_bytes(const PackedConv2d& pk) { return static_cast<std::size_t>(kPixels) * pk.k4; }
+std::size_t col_bytes(const PackedConv2d& pk) {
+  return static_cast<std::size_t>(kPixels) * pk.k4;
+}
 
 // Unfolds pixel (oy, ox) into k4 unsigned bytes: x (u8) or x + 128 (i8),
 // padding as the image of zero, the k..k4 tail as 0 (its weights are 0).
@@ -202,7 +210,8 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
   for (int oy = rows.begin; oy < rows.end; ++oy) {
     for (int ox0 = 0; ox0 < p.out_w; ox0 += kPixels) {
       const int n_pix = std::min(kPixels, p.out_w - ox0);
-      for (int q = 0; q < n_pix; ++q) unfold_pixel(pk, in, oy, ox0 + q, col + static_cast<std::size_t>(q) * pk.k4);
+      for (int q = 0; q < n_pix; ++q)
+        unfold_pixel(pk, in, oy, ox0 + q, col + static_cast<std::size_t>(q) * pk.k4);
       for (int b = 0; b < n_blocks; b += kMaxBlocks) {
         const int blocks = std::min(kMaxBlocks, n_blocks - b);
         dot(col, pk.k4, pk.weights.data() + b * block_stride, blocks, acc);
@@ -212,8 +221,9 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
           for (int q = 0; q < n_pix; ++q) {
             const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
             for (int o = o_begin; o < o_end; o += kLanes) {
-              store16_avx512(&acc.v[q][o - o_begin], offset ? pk.offset_correction.data() : nullptr, d.acc_in, d.rq,
-                             p.out_type, d.out, base + o, o, std::min(kLanes, o_end - o));
+              store16_avx512(&acc.v[q][o - o_begin], offset ? pk.offset_correction.data() : nullptr,
+                             d.acc_in, d.rq, p.out_type, d.out, base + o, o,
+                             std::min(kLanes, o_end - o));
             }
           }
           continue;
@@ -222,7 +232,8 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
           const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
           for (int o = o_begin; o < o_end; ++o) {
             int32_t sum = acc.v[q][o - o_begin];
-            if (offset) sum = detail::wrap_add(sum, pk.offset_correction[static_cast<std::size_t>(o)]);
+            if (offset)
+              sum = detail::wrap_add(sum, pk.offset_correction[static_cast<std::size_t>(o)]);
             if (d.acc_in) sum = detail::wrap_add(d.acc_in[base + o], sum);
             store(base + o, sum, o);
           }
@@ -261,7 +272,8 @@ Isa best_isa() {
 }
 
 bool host_conv2d_supports(const Conv2dParams& p) {
-  return p.groups == 1 && (p.in_type == DType::u8 || p.in_type == DType::i8) && validate_conv2d(p).empty();
+  return p.groups == 1 && (p.in_type == DType::u8 || p.in_type == DType::i8) &&
+         validate_conv2d(p).empty();
 }
 
 PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa isa) {
@@ -287,7 +299,8 @@ PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa 
       sum += src[i];
     }
     pk.weight_sums[static_cast<std::size_t>(o)] = sum;
-    pk.offset_correction[static_cast<std::size_t>(o)] = static_cast<int32_t>(0u - static_cast<uint32_t>(sum) * 128u);
+    pk.offset_correction[static_cast<std::size_t>(o)] =
+        static_cast<int32_t>(0u - static_cast<uint32_t>(sum) * 128u);
   }
   return pk;
 }

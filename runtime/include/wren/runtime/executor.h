@@ -88,8 +88,8 @@ struct LayerOutput {
 };
 
 struct RunResult {
-  std::vector<int32_t> outputs;       // all network outputs, concatenated, in plan order
-  std::vector<LayerOutput> layers;    // when ExecOptions::keep_layer_outputs
+  std::vector<int32_t> outputs;         // all network outputs, concatenated, in plan order
+  std::vector<LayerOutput> layers;      // when ExecOptions::keep_layer_outputs
   std::vector<LayerCounters> counters;  // one per node
 };
 
@@ -108,7 +108,9 @@ class Executor {
 
   const BoundPlan& plan() const { return bound_; }
   const ExecOptions& options() const { return options_; }
-  const BoundTensor& input_tensor() const { return bound_.tensors[static_cast<std::size_t>(bound_.input)]; }
+  const BoundTensor& input_tensor() const {
+    return bound_.tensors[static_cast<std::size_t>(bound_.input)];
+  }
   // The convolution ISA fast mode uses.
   kernels::host::Isa isa() const { return isa_; }
 
@@ -131,7 +133,7 @@ class Executor {
   std::vector<FastNode> fast_;
   std::vector<std::byte> fast_scratch_;  // fast mode: per-thread scratch
   std::size_t fast_scratch_per_thread_ = 0;
-  std::vector<BufferRange> live_;        // checked mode: guard() argument, reserved at bind
+  std::vector<BufferRange> live_;  // checked mode: guard() argument, reserved at bind
   std::byte* l1_ = nullptr;
   std::byte* l2_ = nullptr;
   RunResult result_;

@@ -75,7 +75,9 @@ struct BoundTile {
   // must complete before this tile computes.
   bool wait_previous_out = false;
 
-  const BoundBuffer& buffer(BufferKind kind) const { return buffers[static_cast<std::size_t>(kind)]; }
+  const BoundBuffer& buffer(BufferKind kind) const {
+    return buffers[static_cast<std::size_t>(kind)];
+  }
 };
 
 struct BoundSegment {

@@ -38,11 +38,11 @@ bool host_conv2d_supports(const Conv2dParams& p);
 struct PackedConv2d {
   Conv2dParams params;
   Isa isa = Isa::portable;
-  int k = 0;       // window length k_h * k_w * in_c
-  int k4 = 0;      // k rounded up to a multiple of 4
-  int oc_pad = 0;  // out_c rounded up to a multiple of 16
-  std::vector<int8_t> weights;  // [oc_pad / 16][k4 / 4][16][4], zero padded
-  std::vector<int32_t> weight_sums;  // per output channel
+  int k = 0;                               // window length k_h * k_w * in_c
+  int k4 = 0;                              // k rounded up to a multiple of 4
+  int oc_pad = 0;                          // out_c rounded up to a multiple of 16
+  std::vector<int8_t> weights;             // [oc_pad / 16][k4 / 4][16][4], zero padded
+  std::vector<int32_t> weight_sums;        // per output channel
   std::vector<int32_t> offset_correction;  // -128 * weight_sums (mod 2^32), for int8 inputs
 };
 
