@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <string>
-
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "wren/base/error.h"
 
@@ -33,11 +32,13 @@ GrayImage load_gray_image(const std::filesystem::path& path) {
     fail(ErrorCode::invalid_data, "{}: cannot decode image: {}", path.string(), e.what());
   }
   if (m.empty()) {
-    fail(ErrorCode::invalid_data, "{}: not a PGM, PNG or JPEG image OpenCV can decode", path.string());
+    fail(ErrorCode::invalid_data, "{}: not a PGM, PNG or JPEG image OpenCV can decode",
+         path.string());
   }
   if (m.depth() != CV_8U || m.channels() != 1) {
-    fail(ErrorCode::invalid_data, "{}: expected an 8-bit grayscale image, got {} channel(s) of {} bits",
-         path.string(), m.channels(), 8 * static_cast<int>(m.elemSize1()));
+    fail(ErrorCode::invalid_data,
+         "{}: expected an 8-bit grayscale image, got {} channel(s) of {} bits", path.string(),
+         m.channels(), 8 * static_cast<int>(m.elemSize1()));
   }
   GrayImage img;
   img.width = m.cols;
@@ -50,19 +51,22 @@ GrayImage load_gray_image(const std::filesystem::path& path) {
   return img;
 }
 
-GrayImage load_network_input(const std::filesystem::path& path, const perception::CropParams& params) {
+GrayImage load_network_input(const std::filesystem::path& path,
+                             const perception::CropParams& params) {
   const GrayImage frame = load_gray_image(path);
   const bool camera = frame.width == params.camera_width && frame.height == params.camera_height;
   const bool cropped = frame.width == params.width && frame.height == params.height;
   if (!camera && !cropped) {
-    fail(ErrorCode::invalid_data, "{}: image is {}x{}, expected the camera frame {}x{} or the network input {}x{}",
+    fail(ErrorCode::invalid_data,
+         "{}: image is {}x{}, expected the camera frame {}x{} or the network input {}x{}",
          path.string(), frame.width, frame.height, params.camera_width, params.camera_height,
          params.width, params.height);
   }
   GrayImage out;
   out.width = params.width;
   out.height = params.height;
-  out.pixels.resize(static_cast<std::size_t>(params.width) * static_cast<std::size_t>(params.height));
+  out.pixels.resize(static_cast<std::size_t>(params.width) *
+                    static_cast<std::size_t>(params.height));
   perception::crop_camera_frame(frame.pixels, frame.width, frame.height, params, out.pixels);
   return out;
 }
@@ -78,13 +82,15 @@ std::vector<std::filesystem::path> list_image_files(const std::filesystem::path&
   }
   if (ec) fail(ErrorCode::io, "{}: cannot list images: {}", dir.string(), ec.message());
   if (files.empty()) {
-    fail(ErrorCode::invalid_data, "{}: no .pgm, .png, .jpg or .jpeg image in this folder", dir.string());
+    fail(ErrorCode::invalid_data, "{}: no .pgm, .png, .jpg or .jpeg image in this folder",
+         dir.string());
   }
   std::sort(files.begin(), files.end());
   return files;
 }
 
-std::vector<std::filesystem::path> expand_image_paths(const std::vector<std::filesystem::path>& entries) {
+std::vector<std::filesystem::path> expand_image_paths(
+    const std::vector<std::filesystem::path>& entries) {
   std::vector<std::filesystem::path> files;
   for (const auto& e : entries) {
     std::error_code ec;

@@ -20,7 +20,8 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
   }
   AccuracyOptions o;
   o.per_layer = true;
-  const AccuracyReport r = measure_accuracy(test::quantized_dronet().graph, test::float_model(), images, o);
+  const AccuracyReport r =
+      measure_accuracy(test::quantized_dronet().graph, test::float_model(), images, o);
   EXPECT_EQ(r.images, static_cast<int>(images.size()));
   EXPECT_GT(r.images, 140);
   EXPECT_LE(r.steering_rmse, 0.02);
@@ -31,8 +32,9 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
     // 8-bit activations: anything under ~15 dB means a broken layer.
     EXPECT_GT(l.sqnr_db, 15.0) << l.name;
   }
-  std::printf("held-out %d images: steering MAE %.5f RMSE %.5f, collision MAE %.5f, agreement %.4f\n", r.images,
-              r.steering_mae, r.steering_rmse, r.collision_mae, r.decision_agreement);
+  std::printf(
+      "held-out %d images: steering MAE %.5f RMSE %.5f, collision MAE %.5f, agreement %.4f\n",
+      r.images, r.steering_mae, r.steering_rmse, r.collision_mae, r.decision_agreement);
 }
 
 TEST(AccuracyMeter, CountsDecisionFlipsAtEta) {

@@ -63,14 +63,16 @@ TEST(FloatGraph, BatchNormFoldingMatchesUnfoldedEvaluation) {
     const auto b = unfolded.run(normalised_input(img, kInputScale));
     // Same ONNX value -> same tensor contents.
     std::map<std::string, const std::vector<float>*> by_value;
-    for (std::size_t i = 0; i < b.size(); ++i) by_value[unfolded.graph().tensor(unfolded.graph().ops[i].output).name] = &b[i];
+    for (std::size_t i = 0; i < b.size(); ++i)
+      by_value[unfolded.graph().tensor(unfolded.graph().ops[i].output).name] = &b[i];
     for (std::size_t i = 0; i < a.size(); ++i) {
       const std::string& value = folded.graph().tensor(folded.graph().ops[i].output).name;
       ASSERT_TRUE(by_value.count(value)) << value;
       const auto& ref = *by_value[value];
       ASSERT_EQ(ref.size(), a[i].size());
       double worst = 0.0;
-      for (std::size_t k = 0; k < ref.size(); ++k) worst = std::max(worst, std::fabs(double{ref[k]} - a[i][k]));
+      for (std::size_t k = 0; k < ref.size(); ++k)
+        worst = std::max(worst, std::fabs(double{ref[k]} - a[i][k]));
       EXPECT_LT(worst, 2e-5) << folded.graph().ops[i].name;
     }
   }

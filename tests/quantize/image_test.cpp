@@ -1,11 +1,12 @@
 // Grayscale image loading and folder listing.
+#include "wren/formats/image.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "test_data.h"
 #include "wren/base/error.h"
-#include "wren/formats/image.h"
 
 namespace wren::formats {
 namespace {
@@ -62,7 +63,10 @@ TEST(Image, BadFilesAreOneLineErrorsNamingTheFile) {
   perception::CropParams crop;
   crop.camera_width = 320;
   try {
-    (void)load_network_input(test::data_dir("data/flights/O0/images") / list_image_files(test::data_dir("data/flights/O0/images")).front().filename(), crop);
+    (void)load_network_input(
+        test::data_dir("data/flights/O0/images") /
+            list_image_files(test::data_dir("data/flights/O0/images")).front().filename(),
+        crop);
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::invalid_data);

@@ -38,7 +38,8 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
           EXPECT_GT(m, 0);
           EXPECT_LT(m, int64_t{1} << 31);
         }
-        EXPECT_EQ(op.weights.size(), static_cast<std::size_t>(p.out_c * p.k_h * p.k_w * p.in_c_per_group()));
+        EXPECT_EQ(op.weights.size(),
+                  static_cast<std::size_t>(p.out_c * p.k_h * p.k_w * p.in_c_per_group()));
         // Symmetric: -128 never used; each channel reaches +-127 (scale from
         // its own max), except channels BatchNormalization switched off (all 0).
         const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(p.out_c);
@@ -52,7 +53,8 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
           }
           // Bias-dominated channels (bias at the int32 limit) trade weight bits for bias range.
           const int64_t rounding = op.rq.shift > 0 ? int64_t{1} << (op.rq.shift - 1) : 0;
-          const int64_t bias = (op.rq.add[static_cast<std::size_t>(c)] - rounding) / op.rq.mul[static_cast<std::size_t>(c)];
+          const int64_t bias = (op.rq.add[static_cast<std::size_t>(c)] - rounding) /
+                               op.rq.mul[static_cast<std::size_t>(c)];
           EXPECT_TRUE(peak == 127 || peak == 0 || std::llabs(bias) > (int64_t{1} << 30))
               << "channel " << c << " peaks at " << peak << " with bias " << bias;
           live += peak == 127;

@@ -15,15 +15,21 @@ inline std::filesystem::path float_model() {
   return find_data("models/pulp-dronet-v2/pulp_dronet_v2.onnx");
 }
 
-inline std::filesystem::path data_dir(const std::string& relative) { return find_data(relative); }
+inline std::filesystem::path data_dir(const std::string& relative) {
+  return find_data(relative);
+}
 
-inline std::filesystem::path calibration_dir() { return data_dir("data/calibration"); }
+inline std::filesystem::path calibration_dir() {
+  return data_dir("data/calibration");
+}
 
 // Himax frames plus every `stride`-th camera frame of each flight.
 inline std::vector<std::filesystem::path> held_out_images(std::size_t stride) {
-  std::vector<std::filesystem::path> images = formats::list_image_files(data_dir("data/himax-frames"));
+  std::vector<std::filesystem::path> images =
+      formats::list_image_files(data_dir("data/himax-frames"));
   for (const char* flight : {"O0", "O9", "A0", "R0"}) {
-    const auto frames = formats::list_image_files(data_dir(std::string("data/flights/") + flight + "/images"));
+    const auto frames =
+        formats::list_image_files(data_dir(std::string("data/flights/") + flight + "/images"));
     for (std::size_t i = 0; i < frames.size(); i += stride) images.push_back(frames[i]);
   }
   return images;

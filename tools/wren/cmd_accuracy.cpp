@@ -40,9 +40,12 @@ struct AccuracyCliOptions {
   bool quiet = false;
 };
 
-double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
+double finite_or(double v, double fallback) {
+  return std::isfinite(v) ? v : fallback;
+}
 
-nlohmann::json to_json(const AccuracyCliOptions& o, const fe::QuantizeResult& q, const fe::AccuracyReport& r) {
+nlohmann::json to_json(const AccuracyCliOptions& o, const fe::QuantizeResult& q,
+                       const fe::AccuracyReport& r) {
   nlohmann::json calib = nlohmann::json::array();
   for (const auto& s : q.scores) {
     calib.push_back({{"estimator", fe::estimator_name(s.estimator)},
@@ -50,7 +53,8 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const fe::QuantizeResult& q,
                      {"collision_mae", s.collision_mae}});
   }
   nlohmann::json layers = nlohmann::json::array();
-  for (const auto& l : r.layers) layers.push_back({{"name", l.name}, {"sqnr_db", finite_or(l.sqnr_db, 999.0)}});
+  for (const auto& l : r.layers)
+    layers.push_back({{"name", l.name}, {"sqnr_db", finite_or(l.sqnr_db, 999.0)}});
   return {{"model", o.model},
           {"float_model", o.float_model},
           {"estimator", fe::estimator_name(q.estimator)},
@@ -69,19 +73,21 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const fe::QuantizeResult& q,
           {"layers", layers}};
 }
 
-void print_text(const AccuracyCliOptions& o, const fe::QuantizeResult& q, const fe::AccuracyReport& r) {
-  fmt::print("model        {} (float_ptq, quantized from {} calibration images)\n", o.model, q.calibration_images);
+void print_text(const AccuracyCliOptions& o, const fe::QuantizeResult& q,
+                const fe::AccuracyReport& r) {
+  fmt::print("model        {} (float_ptq, quantized from {} calibration images)\n", o.model,
+             q.calibration_images);
   fmt::print("estimator    {}\n", fe::estimator_name(q.estimator));
   for (const auto& s : q.scores) {
-    fmt::print("  calibration set, {:<10} steering RMSE {:.5f}  collision MAE {:.5f}\n", fe::estimator_name(s.estimator),
-               s.steering_rmse, s.collision_mae);
+    fmt::print("  calibration set, {:<10} steering RMSE {:.5f}  collision MAE {:.5f}\n",
+               fe::estimator_name(s.estimator), s.steering_rmse, s.collision_mae);
   }
   fmt::print("images       {}\n", r.images);
-  fmt::print("steering     MAE {:.5f}  RMSE {:.5f}  max {:.5f}  bias {:+.5f}\n", r.steering_mae, r.steering_rmse,
-             r.max_steering_error, r.steering_bias);
+  fmt::print("steering     MAE {:.5f}  RMSE {:.5f}  max {:.5f}  bias {:+.5f}\n", r.steering_mae,
+             r.steering_rmse, r.max_steering_error, r.steering_bias);
   fmt::print("collision    MAE {:.5f}  max {:.5f}\n", r.collision_mae, r.max_collision_error);
-  fmt::print("CNN class    {:.2f} % agree at eta {} ({} of {} differ)\n", 100.0 * r.decision_agreement, r.eta,
-             r.decisions_differ, r.images);
+  fmt::print("CNN class    {:.2f} % agree at eta {} ({} of {} differ)\n",
+             100.0 * r.decision_agreement, r.eta, r.decisions_differ, r.images);
   if (!r.layers.empty()) fmt::print("layer SQNR (quantized vs float activations)\n");
   for (const auto& l : r.layers) fmt::print("  {:<22} {:7.2f} dB\n", l.name, l.sqnr_db);
 }
@@ -90,13 +96,16 @@ void run_accuracy(const AccuracyCliOptions& o) {
   const std::filesystem::path model(o.model);
   if (model.extension() != ".onnx") {
     fail(ErrorCode::usage,
-         "{}: measuring a compiled plan needs the runtime's plan executor, which wren does not have yet; "
+         "{}: measuring a compiled plan needs the runtime's plan executor, which wren does not "
+         "have yet; "
          "pass the float .onnx model with --calib DIR to quantize it on the fly",
          o.model);
   }
-  if (o.calib.empty()) fail(ErrorCode::usage, "{}: a float model needs --calib DIR to be quantized", o.model);
+  if (o.calib.empty())
+    fail(ErrorCode::usage, "{}: a float model needs --calib DIR to be quantized", o.model);
   const auto estimator = fe::estimator_from_name(o.estimator);
-  if (!estimator) fail(ErrorCode::usage, "unknown estimator '{}' (minmax, percentile, mse, best)", o.estimator);
+  if (!estimator)
+    fail(ErrorCode::usage, "unknown estimator '{}' (minmax, percentile, mse, best)", o.estimator);
   fe::QuantizeOptions q;
   for (const auto& c : o.calib) q.calibration.emplace_back(c);
   q.estimator = *estimator;
@@ -127,14 +136,19 @@ void add_accuracy_command(CLI::App& app) {
   auto opts = std::make_shared<AccuracyCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "accuracy", "Compare a quantized network with its float model (OpenCV DNN) on images");
-  cmd->add_option("model", opts->model, "float .onnx model to quantize (plans: once the runtime executor exists)")
+  cmd->add_option("model", opts->model,
+                  "float .onnx model to quantize (plans: once the runtime executor exists)")
       ->required();
   cmd->add_option("--float", opts->float_model, "the float ONNX model to compare with")->required();
-  cmd->add_option("--images", opts->images, "image files or folders (PGM, PNG, JPEG; camera frames are cropped)")
+  cmd->add_option("--images", opts->images,
+                  "image files or folders (PGM, PNG, JPEG; camera frames are cropped)")
       ->required();
-  cmd->add_option("--calib", opts->calib, "calibration image folders or files (for an .onnx MODEL)");
-  cmd->add_option("--estimator", opts->estimator, "range estimator: minmax | percentile | mse | best (default)");
-  cmd->add_option("--percentile", opts->percentile, "percentile of the percentile estimator (default 99.99)");
+  cmd->add_option("--calib", opts->calib,
+                  "calibration image folders or files (for an .onnx MODEL)");
+  cmd->add_option("--estimator", opts->estimator,
+                  "range estimator: minmax | percentile | mse | best (default)");
+  cmd->add_option("--percentile", opts->percentile,
+                  "percentile of the percentile estimator (default 99.99)");
   cmd->add_flag("--correct-output-bias", opts->correct_output_bias,
                 "shift the output bias by the mean output error on the calibration images");
   cmd->add_option("--eta", opts->eta, "steering class threshold η (default 0.1)");

@@ -1,10 +1,9 @@
 #include "float_executor.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Core>
 
 #include "wren/base/error.h"
 
@@ -20,7 +19,8 @@ void clamp_all(std::vector<float>& v, double lo, double hi) {
   for (float& x : v) x = std::min(std::max(x, l), h);
 }
 
-std::vector<float> conv(const FloatOp& op, const std::vector<float>& w, const std::vector<float>& in) {
+std::vector<float> conv(const FloatOp& op, const std::vector<float>& w,
+                        const std::vector<float>& in) {
   const auto& p = op.conv;
   const int ig = p.in_c_per_group(), og = p.out_c_per_group();
   const int k = p.k_h * p.k_w * ig;
@@ -127,7 +127,8 @@ std::vector<std::vector<float>> FloatExecutor::run(std::span<const float> input)
         const Eigen::VectorXf y = wm * x;
         out.resize(static_cast<std::size_t>(op.out_features));
         for (int o = 0; o < op.out_features; ++o) {
-          out[static_cast<std::size_t>(o)] = y(o) + static_cast<float>(op.bias[static_cast<std::size_t>(o)]);
+          out[static_cast<std::size_t>(o)] =
+              y(o) + static_cast<float>(op.bias[static_cast<std::size_t>(o)]);
         }
         break;
       }

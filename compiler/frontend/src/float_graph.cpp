@@ -1,11 +1,11 @@
 #include "float_graph.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "wren/base/error.h"
 
@@ -46,7 +46,8 @@ class FloatReader {
       fail(ErrorCode::invalid_model, "{}: input '{}' has shape {}, expected [1, C, H, W]",
            m_.path().string(), in.name(), dims_text(d));
     }
-    FloatTensor t{in.name(), ir::Shape{static_cast<int>(d[2]), static_cast<int>(d[3]), static_cast<int>(d[1])},
+    FloatTensor t{in.name(),
+                  ir::Shape{static_cast<int>(d[2]), static_cast<int>(d[3]), static_cast<int>(d[1])},
                   false};
     g_.input = add_tensor(std::move(t));
     act_[in.name()] = g_.input;
@@ -95,8 +96,9 @@ class FloatReader {
       act_[n.output(0)] = activation(i, n.input(0));
       return;
     }
-    fail_at(i, "unsupported operator {} in a float model (supported: Conv, BatchNormalization, Clip, "
-               "Relu, MaxPool, Add, Flatten, Gemm, MatMul, Gather, Sigmoid)",
+    fail_at(i,
+            "unsupported operator {} in a float model (supported: Conv, BatchNormalization, Clip, "
+            "Relu, MaxPool, Add, Flatten, Gemm, MatMul, Gather, Sigmoid)",
             op);
   }
 
@@ -106,11 +108,13 @@ class FloatReader {
     const int in_id = activation(i, n.input(0));
     const ir::Shape in = g_.tensor(in_id).shape;
     const ConstTensor& w = constant(i, n.input(1), "weight");
-    if (w.dims.size() != 4) fail_at(i, "weight has shape {}, expected [O, I, kH, kW]", dims_text(w.dims));
+    if (w.dims.size() != 4)
+      fail_at(i, "weight has shape {}, expected [O, I, kH, kW]", dims_text(w.dims));
     const int o = static_cast<int>(w.dims[0]), ig = static_cast<int>(w.dims[1]);
     const int kh = static_cast<int>(w.dims[2]), kw = static_cast<int>(w.dims[3]);
     const int groups = static_cast<int>(OnnxModel::attr_int(n, "group", 1));
-    if (OnnxModel::attr_string(n, "auto_pad", "NOTSET") != "NOTSET") fail_at(i, "auto_pad is not supported");
+    if (OnnxModel::attr_string(n, "auto_pad", "NOTSET") != "NOTSET")
+      fail_at(i, "auto_pad is not supported");
     for (int64_t d : OnnxModel::attr_ints(n, "dilations", {1, 1})) {
       if (d != 1) fail_at(i, "dilation {} is not supported (only 1)", d);
     }
@@ -147,8 +151,10 @@ class FloatReader {
     f.bias.assign(static_cast<std::size_t>(o), 0.0);
     if (n.input_size() > 2 && !n.input(2).empty()) {
       const ConstTensor& b = constant(i, n.input(2), "bias");
-      if (b.size() != static_cast<std::size_t>(o)) fail_at(i, "bias has {} values, expected {}", b.size(), o);
-      for (int oc = 0; oc < o; ++oc) f.bias[static_cast<std::size_t>(oc)] = b.value(static_cast<std::size_t>(oc));
+      if (b.size() != static_cast<std::size_t>(o))
+        fail_at(i, "bias has {} values, expected {}", b.size(), o);
+      for (int oc = 0; oc < o; ++oc)
+        f.bias[static_cast<std::size_t>(oc)] = b.value(static_cast<std::size_t>(oc));
     }
     f.source_nodes = {n.name()};
     f.output = add_tensor(FloatTensor{n.output(0), ir::Shape{p.out_h, p.out_w, o}, false});
@@ -176,10 +182,11 @@ class FloatReader {
       shift[k] = v[1]->value(k) - v[2]->value(k) * scale[k];
     }
     FloatOp* conv = fusable_producer(i, n.input(0));
-    const bool foldable = conv != nullptr && conv->type == FloatOpType::conv && std::isinf(conv->lo) &&
-                          std::isinf(conv->hi);
+    const bool foldable = conv != nullptr && conv->type == FloatOpType::conv &&
+                          std::isinf(conv->lo) && std::isinf(conv->hi);
     if (options_.fold_batchnorm) {
-      if (!foldable) fail_at(i, "BatchNormalization must directly follow a Conv (before any Clip) to be folded");
+      if (!foldable)
+        fail_at(i, "BatchNormalization must directly follow a Conv (before any Clip) to be folded");
       // w' = w * scale, b' = b * scale + shift, per output channel, in double.
       const std::size_t per_oc = conv->weights.size() / static_cast<std::size_t>(c);
       for (std::size_t oc = 0; oc < scale.size(); ++oc) {
@@ -216,7 +223,8 @@ class FloatReader {
     FloatOp* op = fusable_producer(i, n.input(0));
     if (op == nullptr || (op->type != FloatOpType::conv && op->type != FloatOpType::add &&
                           op->type != FloatOpType::batchnorm)) {
-      fail_at(i, "{} must follow a Conv, BatchNormalization or Add whose only use it is", n.op_type());
+      fail_at(i, "{} must follow a Conv, BatchNormalization or Add whose only use it is",
+              n.op_type());
     }
     op->lo = std::max(op->lo, lo);
     op->hi = std::min(op->hi, hi);
@@ -235,10 +243,13 @@ class FloatReader {
     const auto k = OnnxModel::attr_ints(n, "kernel_shape", {});
     const auto s = OnnxModel::attr_ints(n, "strides", {1, 1});
     const auto pads = OnnxModel::attr_ints(n, "pads", {0, 0, 0, 0});
-    if (k.size() != 2 || s.size() != 2 || pads.size() != 4) fail_at(i, "expected a 2-D kernel, strides and 4 pads");
+    if (k.size() != 2 || s.size() != 2 || pads.size() != 4)
+      fail_at(i, "expected a 2-D kernel, strides and 4 pads");
     if (OnnxModel::attr_int(n, "ceil_mode", 0) != 0) fail_at(i, "ceil_mode = 1 is not supported");
-    if (OnnxModel::attr_string(n, "auto_pad", "NOTSET") != "NOTSET") fail_at(i, "auto_pad is not supported");
-    if (n.output_size() > 1 && !n.output(1).empty()) fail_at(i, "the Indices output is not supported");
+    if (OnnxModel::attr_string(n, "auto_pad", "NOTSET") != "NOTSET")
+      fail_at(i, "auto_pad is not supported");
+    if (n.output_size() > 1 && !n.output(1).empty())
+      fail_at(i, "the Indices output is not supported");
     FloatOp f;
     f.name = node_name(i);
     f.type = FloatOpType::maxpool;
@@ -249,13 +260,14 @@ class FloatReader {
     p.stride_h = static_cast<int>(s[0]), p.stride_w = static_cast<int>(s[1]);
     p.pad_top = static_cast<int>(pads[0]), p.pad_left = static_cast<int>(pads[1]);
     p.pad_bottom = static_cast<int>(pads[2]), p.pad_right = static_cast<int>(pads[3]);
-    if (p.k_h < 1 || p.k_w < 1 || p.stride_h < 1 || p.stride_w < 1) fail_at(i, "kernel and strides must be positive");
+    if (p.k_h < 1 || p.k_w < 1 || p.stride_h < 1 || p.stride_w < 1)
+      fail_at(i, "kernel and strides must be positive");
     p.out_h = (in.h + p.pad_top + p.pad_bottom - p.k_h) / p.stride_h + 1;
     p.out_w = (in.w + p.pad_left + p.pad_right - p.k_w) / p.stride_w + 1;
     if (p.out_h < 1 || p.out_w < 1) fail_at(i, "the kernel does not fit the padded input");
     f.source_nodes = {n.name()};
-    f.output = add_tensor(FloatTensor{n.output(0), ir::Shape{p.out_h, p.out_w, in.c},
-                                      g_.tensor(in_id).non_negative});
+    f.output = add_tensor(
+        FloatTensor{n.output(0), ir::Shape{p.out_h, p.out_w, in.c}, g_.tensor(in_id).non_negative});
     act_[n.output(0)] = f.output;
     g_.ops.push_back(std::move(f));
   }
@@ -264,7 +276,8 @@ class FloatReader {
     const auto& n = m_.node(i);
     if (n.input_size() != 2) fail_at(i, "Add needs two inputs");
     const int a = activation(i, n.input(0)), b = activation(i, n.input(1));
-    if (!(g_.tensor(a).shape == g_.tensor(b).shape)) fail_at(i, "the two inputs differ in shape (no broadcasting)");
+    if (!(g_.tensor(a).shape == g_.tensor(b).shape))
+      fail_at(i, "the two inputs differ in shape (no broadcasting)");
     FloatOp f;
     f.name = node_name(i);
     f.type = FloatOpType::add;
@@ -301,7 +314,8 @@ class FloatReader {
     }
     const int rows = static_cast<int>(trans_b ? w.dims[1] : w.dims[0]);
     const int out = static_cast<int>(trans_b ? w.dims[0] : w.dims[1]);
-    if (rows != k) fail_at(i, "weight {} does not take the {} flattened inputs", dims_text(w.dims), k);
+    if (rows != k)
+      fail_at(i, "weight {} does not take the {} flattened inputs", dims_text(w.dims), k);
     FloatOp f;
     f.name = node_name(i);
     f.type = FloatOpType::linear;
@@ -325,7 +339,9 @@ class FloatReader {
       if (b.size() != static_cast<std::size_t>(out) && b.size() != 1) {
         fail_at(i, "bias has {} values, expected {}", b.size(), out);
       }
-      for (int o = 0; o < out; ++o) f.bias[static_cast<std::size_t>(o)] = beta * b.value(b.size() == 1 ? 0 : static_cast<std::size_t>(o));
+      for (int o = 0; o < out; ++o)
+        f.bias[static_cast<std::size_t>(o)] =
+            beta * b.value(b.size() == 1 ? 0 : static_cast<std::size_t>(o));
     }
     f.source_nodes = {m_.node(m_.producer(n.input(0))).name(), n.name()};
     f.output = add_tensor(FloatTensor{n.output(0), ir::Shape{1, 1, out}, false});
@@ -337,7 +353,8 @@ class FloatReader {
 
   void read_gather(int i) {
     const auto& n = m_.node(i);
-    if (n.input(0) != linear_value_) fail_at(i, "Gather is only supported on the last Gemm's output");
+    if (n.input(0) != linear_value_)
+      fail_at(i, "Gather is only supported on the last Gemm's output");
     const ConstTensor& idx = constant(i, n.input(1), "index");
     if (idx.size() != 1) fail_at(i, "index must be a scalar");
     const int64_t axis = OnnxModel::attr_int(n, "axis", 0);
@@ -351,7 +368,8 @@ class FloatReader {
   void read_sigmoid(int i) {
     const auto& n = m_.node(i);
     auto it = heads_.find(n.input(0));
-    if (it == heads_.end() || it->second.sigmoid) fail_at(i, "Sigmoid is only supported on a Gather head");
+    if (it == heads_.end() || it->second.sigmoid)
+      fail_at(i, "Sigmoid is only supported on a Gather head");
     Head h = it->second;
     h.sigmoid = true;
     heads_.erase(it);
@@ -359,16 +377,20 @@ class FloatReader {
   }
 
   void finish_heads() {
-    if (g_.output < 0) fail(ErrorCode::invalid_model, "{}: no Gemm / MatMul output layer", m_.path().string());
+    if (g_.output < 0)
+      fail(ErrorCode::invalid_model, "{}: no Gemm / MatMul output layer", m_.path().string());
     std::optional<Head> steering, collision;
     for (const std::string& o : m_.output_names()) {
       auto it = heads_.find(o);
       if (it == heads_.end()) {
         if (o == linear_value_) continue;
-        fail(ErrorCode::invalid_model, "{}: graph output '{}' is not a head of the last Gemm", m_.path().string(), o);
+        fail(ErrorCode::invalid_model, "{}: graph output '{}' is not a head of the last Gemm",
+             m_.path().string(), o);
       }
       auto& slot = it->second.sigmoid ? collision : steering;
-      if (slot) fail(ErrorCode::invalid_model, "{}: two outputs claim the same head role", m_.path().string());
+      if (slot)
+        fail(ErrorCode::invalid_model, "{}: two outputs claim the same head role",
+             m_.path().string());
       slot = it->second;
       (it->second.sigmoid ? g_.collision_value : g_.steering_value) = o;
     }
@@ -377,10 +399,12 @@ class FloatReader {
       g_.heads.collision_index = collision->index;
       g_.heads.collision_sigmoid = true;
     } else if (steering) {
-      fail(ErrorCode::invalid_model, "{}: no Sigmoid collision head beside the steering output", m_.path().string());
+      fail(ErrorCode::invalid_model, "{}: no Sigmoid collision head beside the steering output",
+           m_.path().string());
     }
     if (steering.has_value() != collision.has_value()) {
-      fail(ErrorCode::invalid_model, "{}: expected a steering Gather and a collision Gather -> Sigmoid as outputs",
+      fail(ErrorCode::invalid_model,
+           "{}: expected a steering Gather and a collision Gather -> Sigmoid as outputs",
            m_.path().string());
     }
   }

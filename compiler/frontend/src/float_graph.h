@@ -36,11 +36,11 @@ struct FloatOp {
   FloatOpType type = FloatOpType::conv;
   std::vector<int> inputs;  // tensor ids
   int output = -1;
-  kernels::Conv2dParams conv;  // conv geometry (dtypes unused)
-  kernels::Pool2dParams pool;  // maxpool geometry (dtypes unused)
-  int in_features = 0, out_features = 0;  // linear
-  std::vector<double> weights;  // conv: OHWI; linear: [out][in], in in HWC order
-  std::vector<double> bias;     // conv and linear: one per output channel
+  kernels::Conv2dParams conv;              // conv geometry (dtypes unused)
+  kernels::Pool2dParams pool;              // maxpool geometry (dtypes unused)
+  int in_features = 0, out_features = 0;   // linear
+  std::vector<double> weights;             // conv: OHWI; linear: [out][in], in in HWC order
+  std::vector<double> bias;                // conv and linear: one per output channel
   std::vector<double> bn_scale, bn_shift;  // batchnorm (unfolded reading only): y = x*scale + shift
   double lo = -std::numeric_limits<double>::infinity();  // activation clamp (Clip / Relu)
   double hi = std::numeric_limits<double>::infinity();

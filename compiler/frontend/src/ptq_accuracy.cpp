@@ -11,9 +11,11 @@ namespace wren::frontend {
 
 std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image) {
   const ir::Tensor& in = graph.tensor(graph.input);
-  if (in.dtype != kernels::DType::u8 || image.width != in.shape.w || image.height != in.shape.h || in.shape.c != 1) {
-    fail(ErrorCode::invalid_data, "graph '{}': image is {}x{}, the input is {}x{}x{} {}", graph.name, image.width,
-         image.height, in.shape.h, in.shape.w, in.shape.c, kernels::dtype_name(in.dtype));
+  if (in.dtype != kernels::DType::u8 || image.width != in.shape.w || image.height != in.shape.h ||
+      in.shape.c != 1) {
+    fail(ErrorCode::invalid_data, "graph '{}': image is {}x{}, the input is {}x{}x{} {}",
+         graph.name, image.width, image.height, in.shape.h, in.shape.w, in.shape.c,
+         kernels::dtype_name(in.dtype));
   }
   ir::TensorData x = ir::TensorData::zeros(in.shape, in.dtype);
   std::transform(image.pixels.begin(), image.pixels.end(), x.bytes.begin(),
@@ -25,7 +27,9 @@ HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorD
   WREN_ASSERT(graph.outputs.size() == 1 && outputs.size() == graph.ops.size());
   const int out_id = graph.outputs[0];
   const ir::Tensor& t = graph.tensor(out_id);
-  if (t.scale <= 0.0) fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale", graph.name, t.name);
+  if (t.scale <= 0.0)
+    fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale",
+         graph.name, t.name);
   for (std::size_t i = 0; i < graph.ops.size(); ++i) {
     if (graph.ops[i].output != out_id) continue;
     const ir::TensorData& raw = outputs[i];
@@ -56,10 +60,11 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
                               const ir::TensorData& quantized, double scale) {
   if (static_cast<long long>(reference.size()) != quantized.elements()) {
-    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {}", name, reference.size(),
-         quantized.elements());
+    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {}", name,
+         reference.size(), quantized.elements());
   }
-  auto it = std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
+  auto it =
+      std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
   if (it == layers_.end()) it = layers_.insert(layers_.end(), Layer{name, 0.0, 0.0});
   for (std::size_t i = 0; i < reference.size(); ++i) {
     const double r = reference[i];
@@ -91,8 +96,10 @@ AccuracyReport AccuracyMeter::report() const {
   return r;
 }
 
-AccuracyReport measure_accuracy(const ir::Graph& quantized, const std::filesystem::path& float_model,
-                                const std::vector<std::filesystem::path>& images, const AccuracyOptions& options) {
+AccuracyReport measure_accuracy(const ir::Graph& quantized,
+                                const std::filesystem::path& float_model,
+                                const std::vector<std::filesystem::path>& images,
+                                const AccuracyOptions& options) {
   if (images.empty()) fail(ErrorCode::usage, "no images to measure the accuracy on");
   OpenCvReference reference(float_model);
   std::optional<FloatModel> layers_model;
@@ -113,13 +120,15 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized, const std::filesyste
         const ir::Op& op = quantized.ops[k];
         auto it = float_index.find(op.name);
         if (it == float_index.end()) {
-          fail(ErrorCode::invalid_model, "layer '{}' of the quantized graph has no float counterpart in {}", op.name,
+          fail(ErrorCode::invalid_model,
+               "layer '{}' of the quantized graph has no float counterpart in {}", op.name,
                float_model.string());
         }
         meter.add_layer(op.name, f[it->second], q[k], quantized.tensor(op.output).scale);
       }
     }
-    if (options.progress) options.progress("measuring", static_cast<int>(i + 1), static_cast<int>(images.size()));
+    if (options.progress)
+      options.progress("measuring", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
   return meter.report();
 }

@@ -1,11 +1,11 @@
 #include "ptq_lowering.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
-
-#include <fmt/format.h>
 
 #include "wren/base/error.h"
 #include "wren/kernels/requant.h"
@@ -17,7 +17,9 @@ namespace {
 constexpr int64_t kMulLimit = (int64_t{1} << 31) - 1;
 constexpr int64_t kAddLimit = (int64_t{1} << 61) - 1;
 
-int levels_of(kernels::DType t) { return t == kernels::DType::u8 ? 255 : 127; }
+int levels_of(kernels::DType t) {
+  return t == kernels::DType::u8 ? 255 : 127;
+}
 
 int32_t clamp_bound(double real, double scale, kernels::DType t, bool low) {
   const int32_t tmin = kernels::dtype_min(t), tmax = kernels::dtype_max(t);
@@ -38,7 +40,8 @@ class PtqLowering {
     g_.heads = f_.heads;
     const FloatTensor& in = f_.tensor(f_.input);
     if (in.shape.c != 1) {
-      fail(ErrorCode::invalid_model, "float model '{}': input has {} channels; wren quantizes grayscale (1 channel) inputs",
+      fail(ErrorCode::invalid_model,
+           "float model '{}': input has {} channels; wren quantizes grayscale (1 channel) inputs",
            f_.name, in.shape.c);
     }
     g_.input = g_.add_tensor(ir::Tensor{in.name, in.shape, kernels::DType::u8, input_scale_});
@@ -50,7 +53,8 @@ class PtqLowering {
         case FloatOpType::add: lower_add(op); break;
         case FloatOpType::linear: lower_linear(op); break;
         case FloatOpType::batchnorm:
-          fail(ErrorCode::internal, "op '{}': BatchNormalization must be folded before quantization", op.name);
+          fail(ErrorCode::internal,
+               "op '{}': BatchNormalization must be folded before quantization", op.name);
       }
     }
     g_.outputs = {ids_.at(f_.output)};
@@ -84,7 +88,9 @@ class PtqLowering {
 
   void check_requant(const ir::Op& o, const kernels::Requant& rq, int channels) const {
     const std::string problem = kernels::validate_requant(rq, channels);
-    if (!problem.empty()) fail(ErrorCode::invalid_model, "op '{}': quantization gave an invalid requant: {}", o.name, problem);
+    if (!problem.empty())
+      fail(ErrorCode::invalid_model, "op '{}': quantization gave an invalid requant: {}", o.name,
+           problem);
   }
 
   void lower_conv(const FloatOp& op) {
@@ -106,7 +112,8 @@ class PtqLowering {
     for (int c = 0; c < oc; ++c) {
       const auto first = op.weights.begin() + static_cast<std::ptrdiff_t>(c * per_oc);
       double m = 0.0;
-      for (auto it = first; it != first + static_cast<std::ptrdiff_t>(per_oc); ++it) m = std::max(m, std::fabs(*it));
+      for (auto it = first; it != first + static_cast<std::ptrdiff_t>(per_oc); ++it)
+        m = std::max(m, std::fabs(*it));
       // Channels that BatchNormalization all but switched off (gamma ~ 0)
       // would get a vanishing scale and an unrepresentable bias: their scale
       // is floored at 2^-24 of the layer's (their weights become 0), and raised
@@ -116,12 +123,15 @@ class PtqLowering {
       if (!(s_w > 0.0)) s_w = 1.0;
       const bool switched_off = m < std::ldexp(layer_max, -24);
       for (std::size_t k = 0; k < per_oc; ++k) {
-        o.weights[c * per_oc + k] = switched_off ? int8_t{0}
-            : static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[c * per_oc + k] / s_w), -127.0, 127.0));
+        o.weights[c * per_oc + k] =
+            switched_off ? int8_t{0}
+                         : static_cast<int8_t>(std::clamp(
+                               std::nearbyint(op.weights[c * per_oc + k] / s_w), -127.0, 127.0));
       }
       const double b = std::nearbyint(op.bias[static_cast<std::size_t>(c)] / (s_in * s_w));
       if (std::fabs(b) > 2147483647.0) {
-        fail(ErrorCode::invalid_model, "op '{}': channel {}'s bias {} does not fit int32 at scale {}", op.name, c,
+        fail(ErrorCode::invalid_model,
+             "op '{}': channel {}'s bias {} does not fit int32 at scale {}", op.name, c,
              op.bias[static_cast<std::size_t>(c)], s_in * s_w);
       }
       bias[static_cast<std::size_t>(c)] = static_cast<int32_t>(b);
@@ -138,15 +148,18 @@ class PtqLowering {
   // The largest common shift whose multipliers and offsets stay in the
   // requant contract.
   kernels::Requant multiplier_requant(const ir::Op& o, const std::vector<int32_t>& bias,
-                                      const std::vector<double>& ratio, int32_t lo, int32_t hi) const {
+                                      const std::vector<double>& ratio, int32_t lo,
+                                      int32_t hi) const {
     const double r_max = *std::max_element(ratio.begin(), ratio.end());
-    int s = std::min(62, static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / r_max))));
+    int s = std::min(
+        62, static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / r_max))));
     for (; s >= 0; --s) {
       bool fits = true;
       std::vector<int64_t> mul(ratio.size());
       for (std::size_t c = 0; c < ratio.size() && fits; ++c) {
         mul[c] = static_cast<int64_t>(std::nearbyint(std::ldexp(ratio[c], s)));
-        const double add = static_cast<double>(bias[c]) * static_cast<double>(mul[c]) + std::ldexp(1.0, s);
+        const double add =
+            static_cast<double>(bias[c]) * static_cast<double>(mul[c]) + std::ldexp(1.0, s);
         fits = mul[c] <= kMulLimit && std::fabs(add) < static_cast<double>(kAddLimit);
       }
       if (!fits) continue;
@@ -154,7 +167,8 @@ class PtqLowering {
       check_requant(o, rq, static_cast<int>(ratio.size()));
       return rq;
     }
-    fail(ErrorCode::invalid_model, "op '{}': no requantization shift keeps the multiplier {} below 2^31", o.name, r_max);
+    fail(ErrorCode::invalid_model,
+         "op '{}': no requantization shift keeps the multiplier {} below 2^31", o.name, r_max);
   }
 
   void lower_maxpool(const FloatOp& op) {
@@ -179,17 +193,24 @@ class PtqLowering {
     p.c = out.shape.c;
     p.in1_type = a.dtype, p.in2_type = b.dtype, p.out_type = out.dtype;
     const double r1 = a.scale / out.scale, r2 = b.scale / out.scale;
-    const int k = std::clamp(static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / std::max(r1, r2)))), 1, 40);
-    p.in1 = kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r1, k))), 0, 0};
-    p.in2 = kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r2, k))), 0, 0};
+    const int k = std::clamp(
+        static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / std::max(r1, r2)))),
+        1, 40);
+    p.in1 =
+        kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r1, k))), 0, 0};
+    p.in2 =
+        kernels::AddRequant{true, static_cast<int64_t>(std::nearbyint(std::ldexp(r2, k))), 0, 0};
     p.out = kernels::AddRequant{true, 1, int64_t{1} << (k - 1), k};
-    p.lo = clamp_bound(std::max(op.lo, out.dtype == kernels::DType::u8 ? 0.0 : -INFINITY), out.scale, out.dtype, true);
+    p.lo = clamp_bound(std::max(op.lo, out.dtype == kernels::DType::u8 ? 0.0 : -INFINITY),
+                       out.scale, out.dtype, true);
     p.hi = clamp_bound(op.hi, out.scale, out.dtype, false);
     if (p.in1.mul > kMulLimit || p.in2.mul > kMulLimit) {
-      fail(ErrorCode::invalid_model, "op '{}': branch scale ratios {} / {} need a multiplier above 2^31", op.name, r1, r2);
+      fail(ErrorCode::invalid_model,
+           "op '{}': branch scale ratios {} / {} need a multiplier above 2^31", op.name, r1, r2);
     }
     if (const std::string problem = kernels::validate_add(p); !problem.empty()) {
-      fail(ErrorCode::invalid_model, "op '{}': quantization gave invalid add parameters: {}", op.name, problem);
+      fail(ErrorCode::invalid_model, "op '{}': quantization gave invalid add parameters: {}",
+           op.name, problem);
     }
     o.params = p;
     o.output = out_id;
@@ -200,19 +221,22 @@ class PtqLowering {
     ir::Op o = base_op(op, ir::OpType::linear);
     const ir::Tensor in = in_tensor(op, 0);
     if (!std::isinf(op.lo) || !std::isinf(op.hi)) {
-      fail(ErrorCode::invalid_model, "op '{}': a clamp after the output layer is not supported", op.name);
+      fail(ErrorCode::invalid_model, "op '{}': a clamp after the output layer is not supported",
+           op.name);
     }
     double m = 0.0;
     for (double w : op.weights) m = std::max(m, std::fabs(w));
     const double s_w = m > 0.0 ? m / 127.0 : 1.0;
     o.weights.resize(op.weights.size());
     for (std::size_t k = 0; k < op.weights.size(); ++k) {
-      o.weights[k] = static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[k] / s_w), -127.0, 127.0));
+      o.weights[k] =
+          static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[k] / s_w), -127.0, 127.0));
     }
     const double s_acc = in.scale * s_w;
     for (double b : op.bias) {
       const double q = std::nearbyint(b / s_acc);
-      if (std::fabs(q) > 2147483647.0) fail(ErrorCode::invalid_model, "op '{}': bias {} does not fit int32", op.name, b);
+      if (std::fabs(q) > 2147483647.0)
+        fail(ErrorCode::invalid_model, "op '{}': bias {} does not fit int32", op.name, b);
       o.bias.push_back(static_cast<int32_t>(q));
     }
     kernels::LinearParams p;
@@ -239,10 +263,11 @@ class PtqLowering {
 
 }  // namespace
 
-ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds, double input_scale) {
+ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds,
+                          double input_scale) {
   if (thresholds.size() != graph.tensors.size()) {
-    fail(ErrorCode::internal, "float model '{}': {} thresholds for {} tensors", graph.name, thresholds.size(),
-         graph.tensors.size());
+    fail(ErrorCode::internal, "float model '{}': {} thresholds for {} tensors", graph.name,
+         thresholds.size(), graph.tensors.size());
   }
   return PtqLowering(graph, thresholds, input_scale).run();
 }

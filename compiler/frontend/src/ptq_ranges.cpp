@@ -64,7 +64,8 @@ double estimate_threshold(const MagnitudeHistogram& h, RangeEstimator estimator,
     }
     case RangeEstimator::mse: {
       // Candidates: every bin edge up to the max.
-      const std::size_t last = std::min(bins, static_cast<std::size_t>(std::ceil(h.max_abs() / width)));
+      const std::size_t last =
+          std::min(bins, static_cast<std::size_t>(std::ceil(h.max_abs() / width)));
       double best_t = h.max_abs(), best_err = std::numeric_limits<double>::infinity();
       for (std::size_t e = 1; e <= last; ++e) {
         const double t = std::min(h.max_abs(), width * static_cast<double>(e));

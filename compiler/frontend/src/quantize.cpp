@@ -1,9 +1,9 @@
 #include "wren/frontend/quantize.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <fmt/format.h>
 
 #include "float_executor.h"
 #include "float_graph.h"
@@ -42,7 +42,9 @@ ProgressFn stderr_progress() {
   };
 }
 
-bool is_float_onnx(const std::filesystem::path& model) { return is_float_model(OnnxModel(model)); }
+bool is_float_onnx(const std::filesystem::path& model) {
+  return is_float_model(OnnxModel(model));
+}
 
 namespace {
 
@@ -54,7 +56,8 @@ std::vector<formats::GrayImage> load_calibration(const QuantizeOptions& options)
   return images;
 }
 
-EstimatorScore score(const ir::Graph& g, RangeEstimator e, const std::vector<formats::GrayImage>& images,
+EstimatorScore score(const ir::Graph& g, RangeEstimator e,
+                     const std::vector<formats::GrayImage>& images,
                      const std::vector<HeadValues>& reference, const ProgressFn& progress) {
   EstimatorScore s;
   s.estimator = e;
@@ -76,8 +79,10 @@ EstimatorScore score(const ir::Graph& g, RangeEstimator e, const std::vector<for
 // outputs over the calibration images (in output LSBs), so that the offset
 // the 8-bit layers accumulate does not bias steering and collision.
 void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& images,
-                         const std::vector<std::vector<float>>& reference_raw, const ProgressFn& progress) {
-  WREN_ASSERT(!g.ops.empty() && g.ops.back().type == ir::OpType::linear && g.ops.back().output == g.outputs[0]);
+                         const std::vector<std::vector<float>>& reference_raw,
+                         const ProgressFn& progress) {
+  WREN_ASSERT(!g.ops.empty() && g.ops.back().type == ir::OpType::linear &&
+              g.ops.back().output == g.outputs[0]);
   ir::Op& fc = g.ops.back();
   const double scale = g.tensor(fc.output).scale;
   std::vector<double> err(fc.bias.size(), 0.0);
@@ -85,19 +90,22 @@ void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& im
     const std::vector<ir::TensorData> outputs = run_quantized(g, images[i]);
     const ir::TensorData& raw = outputs.back();
     for (std::size_t o = 0; o < err.size(); ++o) err[o] += raw.at(o) * scale - reference_raw[i][o];
-    if (progress) progress("bias correction", static_cast<int>(i + 1), static_cast<int>(images.size()));
+    if (progress)
+      progress("bias correction", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
   for (std::size_t o = 0; o < err.size(); ++o) {
-    fc.bias[o] -= static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) / scale));
+    fc.bias[o] -=
+        static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) / scale));
   }
 }
 
 }  // namespace
 
-QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const QuantizeOptions& options,
-                                      const ir::PassHooks& hooks) {
+QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
+                                      const QuantizeOptions& options, const ir::PassHooks& hooks) {
   if (options.calibration.empty()) {
-    fail(ErrorCode::usage, "{}: a float model needs calibration images to be quantized (--calib DIR)",
+    fail(ErrorCode::usage,
+         "{}: a float model needs calibration images to be quantized (--calib DIR)",
          model.string());
   }
   if (!(options.input_scale > 0.0)) fail(ErrorCode::usage, "input scale must be positive");
@@ -106,8 +114,10 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
   }
   const OnnxModel m(model);
   if (!is_float_model(m)) {
-    fail(ErrorCode::invalid_model, "{}: not a float model (no BatchNormalization or float weights, or integer "
-         "dialect nodes): it needs no calibration", model.string());
+    fail(ErrorCode::invalid_model,
+         "{}: not a float model (no BatchNormalization or float weights, or integer "
+         "dialect nodes): it needs no calibration",
+         model.string());
   }
   const FloatGraph fg = read_float_model(m);
   const FloatExecutor exec(fg);
@@ -115,8 +125,8 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
   const FloatTensor& in = fg.tensor(fg.input);
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (images[i].width != in.shape.w || images[i].height != in.shape.h) {
-      fail(ErrorCode::invalid_data, "calibration image {} is {}x{}, the model takes {}x{}", i, images[i].width,
-           images[i].height, in.shape.w, in.shape.h);
+      fail(ErrorCode::invalid_data, "calibration image {} is {}x{}, the model takes {}x{}", i,
+           images[i].width, images[i].height, in.shape.w, in.shape.h);
     }
   }
 
@@ -126,10 +136,12 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
   std::vector<std::vector<float>> reference_raw;  // the output layer's values
   for (std::size_t i = 0; i < images.size(); ++i) {
     const auto layers = exec.run(normalised_input(images[i], options.input_scale));
-    for (std::size_t k = 0; k < fg.ops.size(); ++k) hist[static_cast<std::size_t>(fg.ops[k].output)].add(layers[k]);
+    for (std::size_t k = 0; k < fg.ops.size(); ++k)
+      hist[static_cast<std::size_t>(fg.ops[k].output)].add(layers[k]);
     reference.push_back(float_heads(fg, layers));
     reference_raw.push_back(layers.back());
-    if (options.progress) options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
+    if (options.progress)
+      options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
 
   std::vector<RangeEstimator> tried;
@@ -148,7 +160,8 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const 
       thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
     }
     ir::Graph g = lower_quantized(fg, thresholds, options.input_scale);
-    if (options.correct_output_bias) correct_output_bias(g, images, reference_raw, options.progress);
+    if (options.correct_output_bias)
+      correct_output_bias(g, images, reference_raw, options.progress);
     const EstimatorScore s = score(g, e, images, reference, options.progress);
     result.scores.push_back(s);
     if (result.scores.size() == 1 || s.objective() < best_objective) {

@@ -31,7 +31,8 @@ GrayImage load_gray_image(const std::filesystem::path& path);
 // The network input cut from a camera frame (params.camera_width x
 // camera_height) or a frame that already has the output size, as the
 // perception crop node does.
-GrayImage load_network_input(const std::filesystem::path& path, const perception::CropParams& params);
+GrayImage load_network_input(const std::filesystem::path& path,
+                             const perception::CropParams& params);
 
 // Files with extension .pgm, .png, .jpg or .jpeg (any case) directly inside
 // `dir`, sorted by path. Error(io) when `dir` is not a folder, Error(invalid_data)
@@ -40,6 +41,7 @@ std::vector<std::filesystem::path> list_image_files(const std::filesystem::path&
 
 // Each entry is a file (kept as given) or a folder (its image files); the
 // result keeps the order of `entries`.
-std::vector<std::filesystem::path> expand_image_paths(const std::vector<std::filesystem::path>& entries);
+std::vector<std::filesystem::path> expand_image_paths(
+    const std::vector<std::filesystem::path>& entries);
 
 }  // namespace wren::formats

@@ -3,7 +3,8 @@
 // agreement of the CNN class left / straight / right at η, per-layer SQNR).
 //
 //   frontend::AccuracyOptions o;                       // η = 0.1, pixel / 255
-//   frontend::AccuracyReport r = frontend::measure_accuracy(graph, "pulp_dronet_v2.onnx", images, o);
+//   frontend::AccuracyReport r = frontend::measure_accuracy(graph, "pulp_dronet_v2.onnx", images,
+//   o);
 //
 // The quantized network runs through run_quantized(), the one integer runner
 // (today the IR reference executor; the plan runtime plugs in there).
@@ -57,8 +58,8 @@ class AccuracyMeter {
   void add_heads(const HeadValues& reference, const HeadValues& quantized);
   // `reference` and `quantized` hold the same layer in HWC order;
   // quantized = integer * scale.
-  void add_layer(const std::string& name, std::span<const float> reference, const ir::TensorData& quantized,
-                 double scale);
+  void add_layer(const std::string& name, std::span<const float> reference,
+                 const ir::TensorData& quantized, double scale);
   AccuracyReport report() const;
 
  private:
@@ -68,7 +69,8 @@ class AccuracyMeter {
   };
   float eta_;
   int images_ = 0, differ_ = 0;
-  double steer_abs_ = 0.0, steer_sq_ = 0.0, steer_sum_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0, col_max_ = 0.0;
+  double steer_abs_ = 0.0, steer_sq_ = 0.0, steer_sum_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0,
+         col_max_ = 0.0;
   std::vector<Layer> layers_;
 };
 
@@ -76,12 +78,14 @@ struct AccuracyOptions {
   double input_scale = 1.0 / 255.0;
   perception::CropParams crop;  // camera frames are cropped to the network input
   float eta = 0.1f;
-  bool per_layer = true;        // SQNR per layer (runs wren's float executor too)
+  bool per_layer = true;  // SQNR per layer (runs wren's float executor too)
   ProgressFn progress;
 };
 
 // Float model by OpenCV DNN, quantized graph by run_quantized(), on every image.
-AccuracyReport measure_accuracy(const ir::Graph& quantized, const std::filesystem::path& float_model,
-                                const std::vector<std::filesystem::path>& images, const AccuracyOptions& options);
+AccuracyReport measure_accuracy(const ir::Graph& quantized,
+                                const std::filesystem::path& float_model,
+                                const std::vector<std::filesystem::path>& images,
+                                const AccuracyOptions& options);
 
 }  // namespace wren::frontend

@@ -56,15 +56,15 @@ ProgressFn stderr_progress();
 struct QuantizeOptions {
   std::vector<std::filesystem::path> calibration;  // image files and/or folders of images
   RangeEstimator estimator = RangeEstimator::best;
-  double percentile = 99.99;           // for RangeEstimator::percentile
-  double input_scale = 1.0 / 255.0;    // network input = pixel * input_scale (manifest "unit")
-  perception::CropParams crop;         // camera-size images are cropped as on the AI-deck
+  double percentile = 99.99;         // for RangeEstimator::percentile
+  double input_scale = 1.0 / 255.0;  // network input = pixel * input_scale (manifest "unit")
+  perception::CropParams crop;       // camera-size images are cropped as on the AI-deck
   // Shift the output layer's int32 bias by the mean error of the raw outputs
   // on the calibration images. Off by default: on PULP-Dronet v2 the
   // calibration set's offset (+0.014 steering) does not carry over to the
   // flight frames (measured -0.012 after correction, vs ~0 without).
   bool correct_output_bias = false;
-  ProgressFn progress;                 // optional
+  ProgressFn progress;  // optional
 };
 
 // How an estimator's quantized network matched the float one on the
@@ -85,7 +85,8 @@ struct QuantizeResult {
 
 // Quantizes and runs the standard passes ("import", then infer-shapes, prune),
 // calling `hooks` after each.
-QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model, const QuantizeOptions& options,
+QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
+                                      const QuantizeOptions& options,
                                       const ir::PassHooks& hooks = {});
 
 ir::Graph quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options);
