@@ -4,6 +4,6 @@ add_library(wren_backend ${WREN_BACKEND_SRC})
 target_include_directories(wren_backend PUBLIC include)
 target_compile_definitions(wren_backend PRIVATE WREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(wren_backend
-  PUBLIC wren_ir wren_kernels wren_base wren_schema
+  PUBLIC wren_ir wren_kernels wren_base wren_schema wren_perception
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opencv_core opencv_imgproc
           opencv_imgcodecs wren_warnings)

@@ -78,8 +78,8 @@ void run_compile(CompileOptions o) {
         graph.tensors[graph.outputs.front()].scale > 0.0) {
       params.decode.quantum = static_cast<float>(graph.tensors[graph.outputs.front()].scale);
     }
-    result.plan_bytes = backend::with_post_nodes(result.plan_bytes, params,
-                                                 manifest->fusion_table_file.string());
+    result.plan_bytes =
+        backend::with_post_nodes(result.plan_bytes, params, manifest->fusion_table_file.string());
   }
   backend::write_plan_file(o.output, result.plan_bytes);
   const double seconds =
