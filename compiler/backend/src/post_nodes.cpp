@@ -1,5 +1,7 @@
 #include "wren/backend/post_nodes.h"
 
+#include <fmt/format.h>
+
 #include <memory>
 #include <string>
 
@@ -129,6 +131,71 @@ std::vector<uint8_t> with_post_nodes(std::span<const uint8_t> plan_bytes,
   std::unique_ptr<fb::PlanT> native(plan->UnPack());
   append_post_nodes(*native, params, fusion_table_source);
   return pack_plan(*native);
+}
+
+namespace {
+
+std::string describe(const fb::PostNode& n) {
+  if (const auto* c = n.crop()) {
+    return fmt::format("{}x{} camera -> {}x{} at row {}, column {}", c->camera_width(),
+                       c->camera_height(), c->width(), c->height(), c->top(), c->left());
+  }
+  if (const auto* d = n.decode()) {
+    return fmt::format("quantum {}, steering output {} clamped to [-1, 1], collision output {}{}",
+                       d->quantum(), d->steering_index(), d->collision_index(),
+                       d->collision_sigmoid() ? " through a sigmoid" : "");
+  }
+  if (const auto* l = n.local_perception()) {
+    std::string kernel;
+    if (l->kernel_q15() != nullptr) {
+      for (int32_t w : *l->kernel_q15())
+        kernel += fmt::format("{}{}", kernel.empty() ? "" : " ", w);
+    }
+    return fmt::format("sigma {}, max range {} mm, invalid zones {}, ties {}, Q15 kernel [{}]",
+                       l->sigma(), l->max_range_mm(),
+                       fb::EnumNameInvalidZonePolicy(l->invalid_zones()),
+                       fb::EnumNameArgmaxTieBreak(l->tie_break()), kernel);
+  }
+  if (const auto* f = n.fusion()) {
+    std::string cells;
+    if (f->cells() != nullptr) {
+      for (const fb::FusionCell* c : *f->cells()) {
+        cells +=
+            fmt::format("{}{}/{:+}", cells.empty() ? "" : " ", c->agreement(), c->yaw_half_steps());
+      }
+    }
+    const std::string source =
+        f->table_source() && f->table_source()->size() ? f->table_source()->str() : "default";
+    return fmt::format("eta {}, table {} (1_a/yaw half-steps, rows CNN l s r x ToF l s r: {})",
+                       f->eta(), source, cells);
+  }
+  if (const auto* c = n.control()) {
+    const fb::StaircaseParams* s = c->staircase();
+    return fmt::format("v_t {} m/s, yaw_t {} deg/s, height {} m, staircase {}",
+                       c->target_speed_mps(), c->max_yaw_rate_dps(), c->target_height_m(),
+                       s ? fmt::format("{} >= {} mm, {} >= {} mm, {} >= {} mm, else {}",
+                                       s->level_far(), s->react_mm(), s->level_react(),
+                                       s->slow_mm(), s->level_slow(), s->stop_mm(), s->level_stop())
+                         : std::string("missing"));
+  }
+  if (const auto* f = n.filter()) {
+    return fmt::format("low-pass {} (alpha forward {}, yaw {}), emergency brake {} (p_col > {})",
+                       f->low_pass() ? "on" : "off", f->alpha_forward(), f->alpha_yaw(),
+                       f->emergency_brake() ? "on" : "off", f->brake_collision());
+  }
+  return "no parameters";
+}
+
+}  // namespace
+
+std::string format_post_nodes(const fb::Plan& plan) {
+  if (plan.post_nodes() == nullptr || plan.post_nodes()->size() == 0) return "";
+  std::string out =
+      fmt::format("post nodes (default mode {}):\n", fb::EnumNamePerceptionMode(plan.post_mode()));
+  for (const fb::PostNode* n : *plan.post_nodes()) {
+    out += fmt::format("  {:<17} {}\n", n->kind() ? n->kind()->str() : "?", describe(*n));
+  }
+  return out;
 }
 
 }  // namespace wren::backend

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -38,5 +39,9 @@ void append_post_nodes(fb::PlanT& plan, const perception::PerceptionParams& para
 std::vector<uint8_t> with_post_nodes(std::span<const uint8_t> plan_bytes,
                                      const perception::PerceptionParams& params,
                                      std::string_view fusion_table_source);
+
+// One line per post node with its parameters, for `wren report` ("" when
+// the plan has none). Reads the stored fields as they are (no validation).
+std::string format_post_nodes(const fb::Plan& plan);
 
 }  // namespace wren::backend
