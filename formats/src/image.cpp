@@ -29,7 +29,8 @@ GrayImage load_gray_image(const std::filesystem::path& path) {
   try {
     m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    fail(ErrorCode::invalid_data, "{}: cannot decode image: {}", path.string(), e.what());
+    // e.err, not e.what(): what() carries the source location and ends in a newline.
+    fail(ErrorCode::invalid_data, "{}: cannot decode image: {}", path.string(), e.err);
   }
   if (m.empty()) {
     fail(ErrorCode::invalid_data, "{}: not a PGM, PNG or JPEG image OpenCV can decode",

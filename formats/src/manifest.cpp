@@ -32,7 +32,8 @@ toml::table parse_toml(std::string_view text, std::string_view origin) {
   try {
     return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    fail(ErrorCode::invalid_config, "{}:{}:{}: {}", origin, e.source().begin.line,
+    // {:?} escapes the input excerpt toml++ quotes (it may hold a newline): one line.
+    fail(ErrorCode::invalid_config, "{}:{}:{}: {:?}", origin, e.source().begin.line,
          e.source().begin.column, e.description());
   }
 }

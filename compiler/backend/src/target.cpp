@@ -78,7 +78,8 @@ Target parse_target(const std::string& toml_text, const std::string& source) {
   try {
     root = toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {
-    fail(ErrorCode::invalid_config, "{}:{}:{}: {}", source, e.source().begin.line,
+    // {:?} escapes the input excerpt toml++ quotes (it may hold a newline): one line.
+    fail(ErrorCode::invalid_config, "{}:{}:{}: {:?}", source, e.source().begin.line,
          e.source().begin.column, e.description());
   }
   const Reader r(root, source);
