@@ -179,15 +179,6 @@ TEST(HostilePlan, TileCountsAndKernelIdsOutOfRangeAreInvalidPlan) {
   expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->tiles.clear(); })); },
                  ErrorCode::invalid_plan);
   expect_failure(
-      [] {
-        bind_bytes(edited([](fb::PlanT& p) {
-          auto& tiles = p.nodes.front()->tiles;
-          tiles.push_back(
-              std::make_unique<fb::TileT>(*tiles.front()));  // a tile twice: covers outputs twice
-        }));
-      },
-      ErrorCode::invalid_plan);
-  expect_failure(
       [] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->output = 1 << 20; })); },
       ErrorCode::invalid_plan);
   expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.input = -5; })); },

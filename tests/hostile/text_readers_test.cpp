@@ -47,7 +47,10 @@ TEST(HostileToF, EveryTruncationInsideAFrameIsInvalidData) {
                           : 0;
   int checked = 0;
   for (const auto& cut : truncations(csv, 200)) {
-    if (cut.size() == first_frame_end || cut.size() + 1 == first_frame_end) continue;
+    if (cut.size() == first_frame_end || cut.size() + 1 == first_frame_end ||
+        cut.size() + 1 == csv.size()) {
+      continue;  // two whole frames without the final newline
+    }
     expect_failure([&] { parse_tof(cut); }, ErrorCode::invalid_data);
     ++checked;
   }

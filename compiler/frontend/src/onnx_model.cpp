@@ -169,6 +169,23 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
          opset_, kMinOpset, kMaxOpset);
   }
   const auto& g = model_.graph();
+  // Names are quoted in error messages, which must stay one line.
+  const auto check_name = [&](const std::string& name, const char* what, int index) {
+    for (const char ch : name) {
+      if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
+        fail(ErrorCode::invalid_model, "{}: {} {} has a name with a control character", file, what, index);
+      }
+    }
+  };
+  for (int i = 0; i < g.node_size(); ++i) {
+    check_name(g.node(i).name(), "node", i);
+    check_name(g.node(i).op_type(), "the op_type of node", i);
+    for (const auto& v : g.node(i).input()) check_name(v, "an input of node", i);
+    for (const auto& v : g.node(i).output()) check_name(v, "an output of node", i);
+  }
+  for (int i = 0; i < g.initializer_size(); ++i) check_name(g.initializer(i).name(), "initializer", i);
+  for (int i = 0; i < g.input_size(); ++i) check_name(g.input(i).name(), "graph input", i);
+  for (int i = 0; i < g.output_size(); ++i) check_name(g.output(i).name(), "graph output", i);
   for (const auto& t : g.initializer()) {
     constants_[t.name()] = decode_tensor(t, fmt::format("{}: initializer '{}'", file, t.name()));
   }
