@@ -180,6 +180,7 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
   for (int i = 0; i < g.node_size(); ++i) {
     check_name(g.node(i).name(), "node", i);
     check_name(g.node(i).op_type(), "the op_type of node", i);
+    check_name(g.node(i).domain(), "the domain of node", i);
     for (const auto& v : g.node(i).input()) check_name(v, "an input of node", i);
     for (const auto& v : g.node(i).output()) check_name(v, "an output of node", i);
   }
