@@ -3,6 +3,7 @@
 #   WREN    the wren executable      SOURCE  the repository root
 #   DATA    the data root            WORK    a scratch folder
 #   INPUT   golden (the NEMO DORY input.txt) | camera (a 324x244 flight JPEG)
+cmake_minimum_required(VERSION 3.19)  # string(JSON), quoted arguments not dereferenced
 set(tof "${DATA}/data/flights/O0/state_ToF.csv")
 if(NOT EXISTS "${tof}" OR NOT EXISTS "${DATA}/models/nemo-dronet/input.txt")
   message(FATAL_ERROR "reference data missing under ${DATA} (set WREN_DATA_DIR)")

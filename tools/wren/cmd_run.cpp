@@ -4,20 +4,27 @@
 // a grayscale PGM/PNG/JPEG (200x200, or a 324x244 camera frame cropped as
 // the manifest says) or a DORY input.txt. `--dump DIR` writes every layer in
 // DORY's golden format (out_layer{i}.txt), each file atomically.
+// A plan compiled with --manifest carries the perception post nodes: then the
+// crop and decode come from the plan, and `--tof FILE --frame K|--time-ms T
+// [--perception fused|global|local]` runs the whole chain on that ToF frame.
 #include <fmt/core.h>
 
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.h"
 #include "run_input.h"
 #include "wren/base/error.h"
 #include "wren/formats/dory_golden.h"
+#include "wren/formats/tof_csv.h"
 #include "wren/frontend/golden.h"
 #include "wren/perception/decode.h"
 #include "wren/runtime/executor.h"
+#include "wren/runtime/post_process.h"
+#include "wren/schema/plan_reader.h"
 
 namespace wren::cli {
 namespace {
@@ -34,7 +41,27 @@ struct RunOptions {
   std::string format = "text";
   std::string manifest;
   bool checked = false;
+  std::string tof;
+  int64_t frame = -1;
+  int64_t time_ms = -1;
+  std::string perception;  // default: the plan's post_mode
 };
+
+// The ToF frame picked by --frame or --time-ms.
+perception::ToFFrame pick_tof_frame(const RunOptions& o) {
+  if ((o.frame >= 0) == (o.time_ms >= 0)) {
+    fail(ErrorCode::usage, "--tof needs exactly one of --frame K or --time-ms T");
+  }
+  const std::vector<perception::ToFFrame> frames = formats::read_tof_csv(o.tof);
+  if (frames.empty()) fail(ErrorCode::invalid_data, "{}: no ToF frames", o.tof);
+  if (o.frame >= 0) {
+    if (static_cast<size_t>(o.frame) >= frames.size()) {
+      fail(ErrorCode::usage, "--frame {}: {} has frames 0..{}", o.frame, o.tof, frames.size() - 1);
+    }
+    return frames[static_cast<size_t>(o.frame)];
+  }
+  return frames[formats::nearest_tof_frame(frames, o.time_ms)];
+}
 
 void dump_layers(const runtime::RunResult& r, const fs::path& dir) {
   std::error_code ec;
@@ -58,7 +85,33 @@ void run_plan(const RunOptions& o) {
   options.checked = o.checked;
   options.keep_layer_outputs = !o.dump.empty();
   runtime::Executor ex(fs::path(o.plan), options);
-  const InputContext context = input_context(o.manifest);
+  InputContext context = input_context(o.manifest);
+  // Post nodes in the plan override the manifest's crop and decode.
+  std::optional<runtime::PostProcess> post;
+  {
+    const LoadedPlan loaded = load_plan_file(o.plan);
+    if (loaded->post_nodes() != nullptr && loaded->post_nodes()->size() > 0) {
+      post.emplace(*loaded.plan(), o.plan);
+    }
+  }
+  if (post) {
+    context.crop = post->params().crop;
+    context.quantum = post->params().decode.quantum;
+    context.quantum_source = "plan";
+    context.quantum_note.clear();
+  } else if (!o.tof.empty()) {
+    fail(ErrorCode::usage,
+         "{}: --tof needs a plan with perception post nodes (wren compile "
+         "--manifest)",
+         o.plan);
+  }
+  std::optional<perception::PerceptionMode> perception_mode;
+  if (!o.perception.empty()) {
+    perception_mode = perception::parse_mode(o.perception);
+    if (!perception_mode) {
+      fail(ErrorCode::usage, "--perception {}: expected fused, global or local", o.perception);
+    }
+  }
   const std::vector<std::byte> input = read_network_input(o.input, ex.input_tensor(), context);
   const runtime::RunResult& r = ex.run(input);
   if (!o.dump.empty()) dump_layers(r, o.dump);
@@ -69,9 +122,19 @@ void run_plan(const RunOptions& o) {
   decode.steering_index = plan.steering_index;
   decode.collision_index = plan.collision_index;
   decode.collision_sigmoid = plan.collision_sigmoid;
+  if (post) decode = post->params().decode;
   const bool decodable = r.outputs.size() >= 2;
   perception::CnnOutputs decoded;
   if (decodable) decoded = perception::decode_outputs(r.outputs, decode);
+  std::optional<perception::PerceptionOutput> perceived;
+  perception::PerceptionMode used_mode =
+      perception_mode.value_or(perception::PerceptionMode::fused);
+  if (!o.tof.empty()) {
+    const perception::ToFFrame frame = pick_tof_frame(o);
+    used_mode = perception_mode.value_or(post->default_mode());
+    perception::PerceptionState state;
+    perceived = post->run(r.outputs, &frame, used_mode, state);
+  }
 
   if (o.format == "json") {
     nlohmann::json j;
@@ -84,6 +147,16 @@ void run_plan(const RunOptions& o) {
     if (decodable) {
       j["steering"] = decoded.steering;
       j["collision"] = decoded.collision;
+    }
+    if (perceived) {
+      j["perception_mode"] = perception::mode_name(used_mode);
+      j["x_dmax"] = perceived->x_dmax;
+      j["x_class"] = perception::direction_name(perceived->x_class);
+      j["d_c_mm"] = perceived->d_c_mm;
+      j["cnn_class"] = perception::direction_name(perceived->cnn_class);
+      j["agreement"] = perceived->agreement;
+      j["yaw_rate_dps"] = perceived->yaw_rate_dps;
+      j["forward_mps"] = perceived->forward_mps;
     }
     nlohmann::json layers = nlohmann::json::array();
     for (const runtime::LayerCounters& c : r.counters) {
@@ -110,6 +183,14 @@ void run_plan(const RunOptions& o) {
     fmt::print("collision probability: {:.4f} (raw {})\n", decoded.collision,
                r.outputs[static_cast<std::size_t>(plan.collision_index)]);
   }
+  if (perceived) {
+    fmt::print("perception ({}): x_dmax {} ({}), d_C {} mm, CNN {}, agreement {}\n",
+               perception::mode_name(used_mode), perceived->x_dmax,
+               perception::direction_name(perceived->x_class), perceived->d_c_mm,
+               perception::direction_name(perceived->cnn_class), perceived->agreement);
+    fmt::print("commands: yaw rate {:.2f} deg/s, forward {:.3f} m/s\n", perceived->yaw_rate_dps,
+               perceived->forward_mps);
+  }
   if (!context.quantum_note.empty()) fmt::print("note: {}\n", context.quantum_note);
   if (!o.dump.empty()) fmt::print("dumped {} layers to {}\n", r.layers.size(), o.dump);
 }
@@ -128,6 +209,11 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--dump", opts->dump, "write every layer in DORY golden format to this folder");
   cmd->add_option("--format", opts->format, "text or json");
   cmd->add_option("--manifest", opts->manifest, "model manifest (quantum, camera crop)");
+  cmd->add_option("--tof", opts->tof, "state_ToF.csv: run the plan's perception post nodes");
+  cmd->add_option("--frame", opts->frame, "ToF frame index (with --tof)");
+  cmd->add_option("--time-ms", opts->time_ms, "ToF frame nearest this timestamp (with --tof)");
+  cmd->add_option("--perception", opts->perception,
+                  "fused, global or local (default: the plan's mode)");
   cmd->add_flag("--checked", opts->checked, "poison L1 and check guard zones around tile buffers");
   cmd->callback([opts] { run_plan(*opts); });
 }
