@@ -19,6 +19,8 @@
 #include "wren/replay/perception_step.h"
 #include "wren/replay/plots.h"
 #include "wren/replay/video.h"
+#include "wren/runtime/post_process.h"
+#include "wren/schema/plan_reader.h"
 
 namespace wren::replay {
 
@@ -59,6 +61,11 @@ p::PerceptionParams load_params(const ReplayOptions& o, const CnnStep& cnn) {
     const formats::ModelManifest m = formats::load_manifest(o.manifest);
     params = m.perception;
     quantum = m.output_quantum;
+  } else if (const LoadedPlan loaded = load_plan_file(o.plan);
+             loaded->post_nodes() != nullptr && loaded->post_nodes()->size() > 0) {
+    // A plan compiled with --manifest carries its perception: replay what it would fly.
+    params = runtime::read_post_nodes(*loaded.plan(), o.plan.string());
+    quantum = params.decode.quantum;
   }
   const runtime::BoundPlan& plan = cnn.executor().plan();
   if (!quantum) {

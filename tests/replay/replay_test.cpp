@@ -11,6 +11,7 @@
 
 #include "replay_test_support.h"
 #include "wren/backend/compile.h"
+#include "wren/backend/post_nodes.h"
 #include "wren/backend/target.h"
 #include "wren/formats/image.h"
 #include "wren/frontend/import.h"
@@ -58,6 +59,33 @@ std::size_t count_jpegs(const fs::path& flight) {
   for (const auto& e : fs::directory_iterator(flight / "images"))
     n += e.path().extension() == ".jpeg" ? 1 : 0;
   return n;
+}
+
+// Without a manifest, a plan that carries perception post nodes is replayed
+// with its own parameters, not the defaults: here a slower target speed.
+TEST_F(Replay, PlanPostNodesGiveTheParametersWithoutAManifest) {
+  p::PerceptionParams params;
+  params.control.target_speed_mps = 0.75f;
+  const backend::CompileResult compiled =
+      backend::compile_graph(*graph_, backend::load_default_target());
+  ScratchDir dir("post");
+  const fs::path plan = dir.path() / "with_post.wplan";
+  backend::write_plan_file(plan, backend::with_post_nodes(compiled.plan_bytes, params, ""));
+
+  replay::ReplayOptions o = options("A0", dir.path() / "out_post");
+  o.plan = plan;
+  const replay::ReplayResult with_post = replay::run_replay(o);
+  const replay::ReplayResult defaults = replay::run_replay(options("A0", dir.path() / "out_def"));
+  ASSERT_EQ(with_post.records.size(), defaults.records.size());
+  float max_post = 0.0f, max_default = 0.0f;
+  for (std::size_t i = 0; i < with_post.records.size(); ++i) {
+    for (std::size_t m = 0; m < with_post.records[i].modes.size(); ++m) {
+      max_post = std::max(max_post, with_post.records[i].modes[m].forward_mps);
+      max_default = std::max(max_default, defaults.records[i].modes[m].forward_mps);
+    }
+  }
+  EXPECT_FLOAT_EQ(max_default, 1.5f);
+  EXPECT_FLOAT_EQ(max_post, 0.75f);
 }
 
 TEST_F(Replay, OneRowPerCameraFrameOnEveryFlight) {
