@@ -127,8 +127,8 @@ TEST_F(GoldenExec, QuantlabDronetV3L1Budget16000) {
 TEST_F(GoldenExec, TighterBudgetsMeanMoreTiles) {
   const auto tiles = [](const std::vector<uint8_t>& plan) {
     std::size_t n = 0;
-    for (const fb::Node* node : *load_plan_bytes(plan, "t").plan()->nodes())
-      n += node->tiles()->size();
+    const auto loaded = load_plan_bytes(plan, "t");  // must outlive the loop (C++20 range-for)
+    for (const fb::Node* node : *loaded.plan()->nodes()) n += node->tiles()->size();
     return n;
   };
   EXPECT_LT(tiles(nemo_->plans.at(64000)), tiles(nemo_->plans.at(16000)));
