@@ -2,14 +2,41 @@
 
 #include <algorithm>
 #include <cctype>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "image_header.h"
 #include "wren/base/error.h"
 
 namespace wren::formats {
 
 namespace {
+
+// Camera frames are 324x244; these bounds leave room for any sensor while
+// keeping a hostile header from making OpenCV allocate gigabytes.
+constexpr uint64_t kMaxImageSide = 8192;
+constexpr uint64_t kMaxImagePixels = uint64_t{1} << 24;
+constexpr std::uintmax_t kMaxImageFileBytes = std::uintmax_t{64} << 20;
+
+std::vector<uint8_t> read_image_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    fail(ErrorCode::io, "{}: cannot read image: no such file", path.string());
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) fail(ErrorCode::io, "{}: cannot read image: {}", path.string(), ec.message());
+  if (size > kMaxImageFileBytes) {
+    fail(ErrorCode::invalid_data, "{}: image file is {} bytes, more than the {} an image may have",
+         path.string(), size, kMaxImageFileBytes);
+  }
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(size));
+  std::ifstream in(path, std::ios::binary);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
+    fail(ErrorCode::io, "{}: cannot read image", path.string());
+  }
+  return bytes;
+}
 
 bool has_image_extension(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
@@ -21,13 +48,23 @@ bool has_image_extension(const std::filesystem::path& p) {
 }  // namespace
 
 GrayImage load_gray_image(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    fail(ErrorCode::io, "{}: cannot read image: no such file", path.string());
+  const std::vector<uint8_t> bytes = read_image_file(path);
+  const std::optional<ImageSize> size = probe_image_size(bytes);
+  if (!size) {
+    fail(ErrorCode::invalid_data, "{}: not a PGM, PNG or JPEG image (no size in its header)",
+         path.string());
+  }
+  if (size->width == 0 || size->height == 0 || size->width > kMaxImageSide ||
+      size->height > kMaxImageSide || size->width * size->height > kMaxImagePixels) {
+    fail(ErrorCode::invalid_data,
+         "{}: header declares {}x{} pixels, expected at most {} per side and {} in all",
+         path.string(), size->width, size->height, kMaxImageSide, kMaxImagePixels);
   }
   cv::Mat m;
   try {
-    m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    m = cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<uint8_t*>(bytes.data())),
+        cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     // e.err, not e.what(): what() carries the source location and ends in a newline.
     fail(ErrorCode::invalid_data, "{}: cannot decode image: {}", path.string(), e.err);

@@ -57,6 +57,25 @@ TEST(HostileImage, OversizedHeaderIsInvalidData) {
   // data.
   expect_failure([] { load(bytes_of("P5\n1048576 1048576\n255\n\x01")); }, ErrorCode::invalid_data);
   expect_failure([] { load(bytes_of("P5\n4294967296 2\n255\n\x01")); }, ErrorCode::invalid_data);
+  // Below OpenCV's limit but far above any camera: refused before decoding, by the header.
+  expect_failure([] { load(bytes_of("P5\n# comment\n30000 30000\n255\n\x01")); },
+                 ErrorCode::invalid_data, "30000x30000");
+}
+
+TEST(HostileImage, OversizedPngAndJpegHeadersAreInvalidData) {
+  // PNG signature + IHDR declaring 40000 x 40000, nothing after it.
+  std::vector<uint8_t> png = {0x89, 'P', 'N',  'G',  0x0D, 0x0A, 0x1A, 0x0A, 0,    0,
+                              0,    13,  'I',  'H',  'D',  'R',  0,    0,    0x9C, 0x40,
+                              0,    0,   0x9C, 0x40, 8,    0,    0,    0,    0};
+  expect_failure([&] { load(png); }, ErrorCode::invalid_data, "40000x40000");
+  // SOI, an APP0 segment, then SOF0 declaring 65535 x 65535.
+  std::vector<uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xE0, 0,    4,    0, 0, 0xFF, 0xC0, 0,
+                               11,   8,    0xFF, 0xFF, 0xFF, 0xFF, 1, 1, 0x11, 0};
+  expect_failure([&] { load(jpeg); }, ErrorCode::invalid_data, "65535x65535");
+  // Zero-sized and headerless images.
+  png[18] = png[19] = 0;
+  expect_failure([&] { load(png); }, ErrorCode::invalid_data, "0x40000");
+  expect_failure([] { load(bytes_of("GIF89a")); }, ErrorCode::invalid_data, "not a PGM");
 }
 
 }  // namespace
