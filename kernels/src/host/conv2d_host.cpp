@@ -101,8 +101,10 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
 
 // GCC 12 reports its own _mm512_undefined_* placeholders inside the
 // intrinsics as maybe-uninitialized (GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // Epilogue of 16 channels [o, o + n) of one pixel, AVX-512: the same
 // integer steps as the scalar epilogue (int64 requantize, clamp to [lo, hi],
 // saturate to the storage type).
@@ -140,7 +142,9 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store16_avx51
                        _mm512_set1_epi32(is_u8 ? 255 : 127));
   _mm_mask_storeu_epi8(static_cast<uint8_t*>(out) + index, m16, _mm512_cvtepi32_epi8(r));
 }
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 
 using DotFn = void (*)(const uint8_t*, int, const int8_t*, int, Acc&);
 
