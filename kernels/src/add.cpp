@@ -1,6 +1,10 @@
-// Residual addition (add.h): the reference and the pixel-split variant.
+// Residual addition (add.h): the reference and the pixel-split variant, the
+// latter in int32 (portable or AVX2) when an interval bound proves it exact.
 #include "wren/kernels/add.h"
 
+#include <immintrin.h>
+
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -29,21 +33,128 @@ void store(DType t, void* p, std::size_t i, int64_t v, int32_t lo, int32_t hi) {
   }
 }
 
-// Elements [begin, end): the same arithmetic as the reference, with the
-// input and output types fixed at compile time so the loop vectorises.
-template <class T1, class T2, class TO>
-void add_elements(const AddParams& p, const T1* in1, const T2* in2, TO* out, std::size_t begin,
-                  std::size_t end) {
-  constexpr int64_t kTypeLo = sizeof(TO) == 1 && static_cast<TO>(-1) < 0 ? -128 : 0;
-  constexpr int64_t kTypeHi = kTypeLo == 0 ? 255 : 127;
+struct Interval {
+  __int128 lo, hi;
+};
+
+// floor(v / 2^s) is monotonic, and so is x * mul + add in x: the extremes
+// of a stage's result are the images of the extremes of its input.
+Interval stage_interval(const AddRequant& rq, Interval x) {
+  if (!rq.enabled) return x;
+  const __int128 a = x.lo * rq.mul + rq.add, b = x.hi * rq.mul + rq.add;
+  return {std::min(a, b), std::max(a, b)};
+}
+
+Interval shifted(const AddRequant& rq, Interval v) {
+  return rq.enabled ? Interval{v.lo >> rq.shift, v.hi >> rq.shift} : v;
+}
+
+bool in_int32(Interval v) {
+  return v.lo >= INT32_MIN && v.hi <= INT32_MAX;
+}
+
+Interval type_interval(DType t) {
+  return {dtype_min(t), dtype_max(t)};
+}
+
+// One stage in int32: disabled stages become {1, 0, 0} (the identity), a
+// shift >= 31 of an int32 value equals a shift by 31.
+struct Stage32 {
+  uint32_t mul = 1, add = 0;
+  int shift = 0;
+
+  explicit Stage32(const AddRequant& rq)
+      : mul(rq.enabled ? static_cast<uint32_t>(rq.mul) : 1u),
+        add(rq.enabled ? static_cast<uint32_t>(rq.add) : 0u),
+        shift(rq.enabled ? std::min(rq.shift, 31) : 0) {}
+
+  int32_t operator()(int32_t x) const {
+    return static_cast<int32_t>(static_cast<uint32_t>(x) * mul + add) >> shift;
+  }
+};
+
+template <class TO>
+struct OutBounds {
+  int32_t lo, hi;
   // Clamping to [lo, hi] then saturating to the type equals clamping to the
   // saturated bounds (saturation is monotonic).
-  const int64_t lo = p.lo < kTypeLo ? kTypeLo : (p.lo > kTypeHi ? kTypeHi : p.lo);
-  const int64_t hi = p.hi < kTypeLo ? kTypeLo : (p.hi > kTypeHi ? kTypeHi : p.hi);
+  explicit OutBounds(const AddParams& p) {
+    constexpr int32_t kTypeLo = std::is_signed_v<TO> ? -128 : 0;
+    constexpr int32_t kTypeHi = std::is_signed_v<TO> ? 127 : 255;
+    lo = std::clamp(p.lo, kTypeLo, kTypeHi);
+    hi = std::clamp(p.hi, kTypeLo, kTypeHi);
+  }
+};
+
+// Elements [begin, end) in int64, the reference's arithmetic with the types
+// fixed at compile time.
+template <class T1, class T2, class TO>
+void add_elements_int64(const AddParams& p, const T1* in1, const T2* in2, TO* out,
+                        std::size_t begin, std::size_t end) {
+  const OutBounds<TO> b(p);
   for (std::size_t i = begin; i < end; ++i) {
     const int64_t s = add_stage(p.out, add_stage(p.in1, in1[i]) + add_stage(p.in2, in2[i]));
-    out[i] = static_cast<TO>(s < lo ? lo : (s > hi ? hi : s));
+    out[i] = static_cast<TO>(s < b.lo ? b.lo : (s > b.hi ? b.hi : s));
   }
+}
+
+// The same in int32 (add_fits_int32(p) holds).
+template <class T1, class T2, class TO>
+void add_elements_int32(const AddParams& p, const T1* in1, const T2* in2, TO* out,
+                        std::size_t begin, std::size_t end) {
+  const OutBounds<TO> b(p);
+  const Stage32 s1(p.in1), s2(p.in2), so(p.out);
+  for (std::size_t i = begin; i < end; ++i) {
+    const int32_t s = so(static_cast<int32_t>(static_cast<uint32_t>(s1(in1[i])) +
+                                              static_cast<uint32_t>(s2(in2[i]))));
+    out[i] = static_cast<TO>(std::clamp(s, b.lo, b.hi));
+  }
+}
+
+template <class T>
+__attribute__((target("avx2"))) inline __m256i load8_epi32(const T* p) {
+  const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+  return std::is_signed_v<T> ? _mm256_cvtepi8_epi32(v) : _mm256_cvtepu8_epi32(v);
+}
+
+__attribute__((target("avx2"))) inline __m256i stage_avx2(__m256i x, __m256i mul, __m256i add,
+                                                          __m128i shift) {
+  return _mm256_sra_epi32(_mm256_add_epi32(_mm256_mullo_epi32(x, mul), add), shift);
+}
+
+// int32 path, 16 elements per step; the tail as add_elements_int32.
+template <class T1, class T2, class TO>
+__attribute__((target("avx2"))) void add_elements_avx2(const AddParams& p, const T1* in1,
+                                                       const T2* in2, TO* out, std::size_t begin,
+                                                       std::size_t end) {
+  const OutBounds<TO> b(p);
+  const Stage32 s1(p.in1), s2(p.in2), so(p.out);
+  const __m256i m1 = _mm256_set1_epi32(static_cast<int32_t>(s1.mul));
+  const __m256i a1 = _mm256_set1_epi32(static_cast<int32_t>(s1.add));
+  const __m128i c1 = _mm_cvtsi32_si128(s1.shift);
+  const __m256i m2 = _mm256_set1_epi32(static_cast<int32_t>(s2.mul));
+  const __m256i a2 = _mm256_set1_epi32(static_cast<int32_t>(s2.add));
+  const __m128i c2 = _mm_cvtsi32_si128(s2.shift);
+  const __m256i mo = _mm256_set1_epi32(static_cast<int32_t>(so.mul));
+  const __m256i ao = _mm256_set1_epi32(static_cast<int32_t>(so.add));
+  const __m128i co = _mm_cvtsi32_si128(so.shift);
+  const __m256i lo = _mm256_set1_epi32(b.lo), hi = _mm256_set1_epi32(b.hi);
+  std::size_t i = begin;
+  for (; i + 16 <= end; i += 16) {
+    __m256i y[2];
+    for (int h = 0; h < 2; ++h) {
+      const __m256i r1 = stage_avx2(load8_epi32(in1 + i + 8 * h), m1, a1, c1);
+      const __m256i r2 = stage_avx2(load8_epi32(in2 + i + 8 * h), m2, a2, c2);
+      const __m256i s = stage_avx2(_mm256_add_epi32(r1, r2), mo, ao, co);
+      y[h] = _mm256_min_epi32(_mm256_max_epi32(s, lo), hi);
+    }
+    // Values lie in the type's range: the saturating packs are exact.
+    const __m256i w = _mm256_permute4x64_epi64(_mm256_packs_epi32(y[0], y[1]), 0xD8);
+    const __m128i l = _mm256_castsi256_si128(w), u = _mm256_extracti128_si256(w, 1);
+    const __m128i bytes = std::is_signed_v<TO> ? _mm_packs_epi16(l, u) : _mm_packus_epi16(l, u);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), bytes);
+  }
+  add_elements_int32(p, in1, in2, out, i, end);
 }
 
 template <class T>
@@ -52,6 +163,15 @@ const T* as(const void* p) {
 }
 
 }  // namespace
+
+bool add_fits_int32(const AddParams& p) {
+  const Interval v1 = stage_interval(p.in1, type_interval(p.in1_type));
+  const Interval v2 = stage_interval(p.in2, type_interval(p.in2_type));
+  if (!in_int32(v1) || !in_int32(v2)) return false;
+  const Interval r1 = shifted(p.in1, v1), r2 = shifted(p.in2, v2);
+  const Interval s{r1.lo + r2.lo, r1.hi + r2.hi};
+  return in_int32(s) && in_int32(stage_interval(p.out, s));
+}
 
 void add_ref(const AddParams& p, const void* in1, const void* in2, void* out) {
   const std::size_t n = static_cast<std::size_t>(p.pixels) * p.c;
@@ -67,11 +187,23 @@ void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const v
   const Range px = split_range(p.pixels, ctx.core_id, ctx.num_cores);
   const std::size_t begin = static_cast<std::size_t>(px.begin) * p.c;
   const std::size_t end = static_cast<std::size_t>(px.end) * p.c;
+  if (begin >= end) return;
+  const bool int32 = add_fits_int32(p);
+  const bool avx2 = int32 && effective_isa(ctx) >= Isa::avx2;
+  auto run = [&]<class T1, class T2, class TO>(const T1* a, const T2* b, TO* o) {
+    if (avx2) {
+      add_elements_avx2(p, a, b, o, begin, end);
+    } else if (int32) {
+      add_elements_int32(p, a, b, o, begin, end);
+    } else {
+      add_elements_int64(p, a, b, o, begin, end);
+    }
+  };
   auto with_out = [&]<class T1, class T2>(const T1* a, const T2* b) {
     if (p.out_type == DType::i8) {
-      add_elements(p, a, b, static_cast<int8_t*>(out), begin, end);
+      run(a, b, static_cast<int8_t*>(out));
     } else {
-      add_elements(p, a, b, static_cast<uint8_t*>(out), begin, end);
+      run(a, b, static_cast<uint8_t*>(out));
     }
   };
   detail::with_input_type(p.in1_type, [&]<class T1>() {

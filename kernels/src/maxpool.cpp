@@ -1,4 +1,7 @@
-// Max pooling: the reference over the whole map and the row-split variant.
+// Max pooling: the reference over the whole map and the row-split variant
+// (portable, or AVX2 over 32 channels at a time).
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -54,6 +57,61 @@ void maxpool_rows(const Pool2dParams& p, Range rows, const T* in, T* out) {
   }
 }
 
+template <class T>
+__attribute__((target("avx2"))) inline __m256i max32(__m256i a, __m256i b) {
+  return std::is_signed_v<T> ? _mm256_max_epi8(a, b) : _mm256_max_epu8(a, b);
+}
+
+template <class T>
+__attribute__((target("avx2"))) inline __m128i max16(__m128i a, __m128i b) {
+  return std::is_signed_v<T> ? _mm_max_epi8(a, b) : _mm_max_epu8(a, b);
+}
+
+// maxpool_rows with the channel loop in 32- and 16-byte vectors, the last
+// c % 16 channels scalar; the window is visited in the same order.
+template <class T>
+__attribute__((target("avx2"))) void maxpool_rows_avx2(const Pool2dParams& p, Range rows,
+                                                       const T* in, T* out) {
+  const std::size_t row_stride = static_cast<std::size_t>(p.in_w) * p.c;
+  for (int oy = rows.begin; oy < rows.end; ++oy) {
+    const int y0 = std::max(oy * p.stride_h - p.pad_top, 0);
+    const int y1 = std::min(oy * p.stride_h - p.pad_top + p.k_h, p.in_h);
+    for (int ox = 0; ox < p.out_w; ++ox) {
+      const int x0 = std::max(ox * p.stride_w - p.pad_left, 0);
+      const int x1 = std::min(ox * p.stride_w - p.pad_left + p.k_w, p.in_w);
+      T* o = out + (static_cast<std::size_t>(oy) * p.out_w + ox) * p.c;
+      const T* first = in + (static_cast<std::size_t>(y0) * p.in_w + x0) * p.c;
+      int c = 0;
+      for (; c + 32 <= p.c; c += 32) {
+        __m256i m = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(first + c));
+        for (int iy = y0; iy < y1; ++iy) {
+          const T* src = first + (iy - y0) * row_stride + c;
+          for (int ix = x0; ix < x1; ++ix, src += p.c)
+            m = max32<T>(m, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src)));
+        }
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + c), m);
+      }
+      for (; c + 16 <= p.c; c += 16) {
+        __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(first + c));
+        for (int iy = y0; iy < y1; ++iy) {
+          const T* src = first + (iy - y0) * row_stride + c;
+          for (int ix = x0; ix < x1; ++ix, src += p.c)
+            m = max16<T>(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
+        }
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o + c), m);
+      }
+      for (; c < p.c; ++c) {
+        T m = first[c];
+        for (int iy = y0; iy < y1; ++iy) {
+          const T* src = first + (iy - y0) * row_stride + c;
+          for (int ix = x0; ix < x1; ++ix, src += p.c) m = std::max(m, *src);
+        }
+        o[c] = m;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void maxpool_ref(const Pool2dParams& p, const void* in, void* out) {
@@ -64,8 +122,14 @@ void maxpool_ref(const Pool2dParams& p, const void* in, void* out) {
 
 void maxpool_ho(const KernelCtx& ctx, const Pool2dParams& p, const void* in, void* out) {
   const Range rows = split_range(p.out_h, ctx.core_id, ctx.num_cores);
+  if (rows.empty()) return;
+  const bool avx2 = effective_isa(ctx) >= Isa::avx2;
   detail::with_input_type(p.in_type, [&]<class T>() {
-    maxpool_rows<T>(p, rows, static_cast<const T*>(in), static_cast<T*>(out));
+    if (avx2) {
+      maxpool_rows_avx2<T>(p, rows, static_cast<const T*>(in), static_cast<T*>(out));
+    } else {
+      maxpool_rows<T>(p, rows, static_cast<const T*>(in), static_cast<T*>(out));
+    }
   });
 }
 

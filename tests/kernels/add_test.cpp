@@ -65,6 +65,7 @@ TEST(AddHowo, MatchesReference) {
   constexpr unsigned kSeed = 9001;
   std::mt19937 rng(kSeed);
   const DType types[] = {DType::u8, DType::i8};
+  int int32_cases = 0, int64_cases = 0;
   for (int i = 0; i < 250; ++i) {
     AddParams p;
     p.pixels = chance(rng, 0.1) ? 1 : uniform(rng, 1, 60);
@@ -85,14 +86,18 @@ TEST(AddHowo, MatchesReference) {
     const auto a = testing::random_bytes(rng, n), b = testing::random_bytes(rng, n);
     std::vector<uint8_t> expected(n);
     add_ref(p, a.data(), b.data(), expected.data());
-    for (int cores = 1; cores <= 8; ++cores) {
-      for (auto host : testing::kAllHostThreads) {
-        std::vector<uint8_t> out(n, 0x5A);
-        testing::run_cores(host, cores, 0, [&](const KernelCtx& ctx) {
-          add_howo(ctx, p, a.data(), b.data(), out.data());
-        });
-        ASSERT_EQ(out, expected) << text << " cores " << cores << " "
-                                 << testing::host_threads_name(host);
+    (add_fits_int32(p) ? int32_cases : int64_cases) += 1;
+    for (Isa isa : testing::supported_isas()) {
+      for (int cores = 1; cores <= 8; ++cores) {
+        for (auto host : testing::kAllHostThreads) {
+          std::vector<uint8_t> out(n, 0x5A);
+          testing::run_cores(
+              host, cores, 0,
+              [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); }, isa);
+          ASSERT_EQ(out, expected)
+              << text << " cores " << cores << " " << testing::host_threads_name(host) << " "
+              << isa_name(isa) << " int32 " << add_fits_int32(p);
+        }
       }
     }
     const int cores = uniform(rng, 2, 8), core = uniform(rng, 0, cores - 1);
@@ -104,6 +109,44 @@ TEST(AddHowo, MatchesReference) {
       const bool mine = pixel >= px.begin && pixel < px.end;
       ASSERT_EQ(out[e], mine ? expected[e] : 0x5A)
           << text << " core " << core << "/" << cores << " element " << e;
+    }
+  }
+  // Both the int32 path and the int64 fallback ran on many cases.
+  EXPECT_GE(int32_cases, 40);
+  EXPECT_GE(int64_cases, 40);
+}
+
+// Stage bounds at the edge of int32: the interval test is exact, and the
+// int32 path agrees with the reference on every input pair at both sides.
+TEST(AddHowo, Int32BoundIsExactAtTheEdge) {
+  AddParams p;
+  p.pixels = 256, p.c = 256;
+  p.in1_type = DType::u8, p.in2_type = DType::i8, p.out_type = DType::i8;
+  p.in2 = {};
+  p.out = {true, 1, 0, 24};
+  p.lo = -128, p.hi = 127;
+  // 255 * mul + add = INT32_MAX - (its own r2 range headroom) fits; one more does not.
+  const int64_t mul = (int64_t{INT32_MAX} - 127) / 255;
+  const int64_t add = int64_t{INT32_MAX} - 127 - 255 * mul;
+  p.in1 = {true, mul, add, 0};
+  EXPECT_TRUE(add_fits_int32(p));
+  p.in1.add = add + 1;
+  EXPECT_FALSE(add_fits_int32(p));
+  p.in1.add = add;
+  p.in1.mul = -mul;  // 255 * -mul + add stays above INT32_MIN
+  EXPECT_TRUE(add_fits_int32(p));
+  p.in1.mul = mul;
+  std::vector<uint8_t> a(65536), b(65536);
+  for (int i = 0; i < 65536; ++i)
+    a[i] = static_cast<uint8_t>(i), b[i] = static_cast<uint8_t>(i >> 8);
+  for (int64_t extra : {0, 1}) {
+    p.in1.add = add + extra;
+    std::vector<uint8_t> expected(a.size()), out(a.size(), 0x5A);
+    add_ref(p, a.data(), b.data(), expected.data());
+    for (Isa isa : testing::supported_isas()) {
+      std::fill(out.begin(), out.end(), 0x5A);
+      add_howo(KernelCtx{0, 1, {}, isa}, p, a.data(), b.data(), out.data());
+      EXPECT_EQ(out, expected) << isa_name(isa) << " extra " << extra;
     }
   }
 }

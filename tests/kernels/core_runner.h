@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -38,15 +39,25 @@ inline HostPool& host_pool() {
   return pool;
 }
 
-// Runs cores 0..cores-1 of `kernel`; returns the number of corrupted guard
-// bytes around the cores' scratch slices (0 when every core stayed inside).
+// The SIMD levels this CPU runs, lowest first (portable always).
+inline std::vector<Isa> supported_isas() {
+  std::vector<Isa> v;
+  for (Isa isa : kAllIsas) {
+    if (isa_supported(isa)) v.push_back(isa);
+  }
+  return v;
+}
+
+// Runs cores 0..cores-1 of `kernel` at SIMD level `isa` (empty: the best);
+// returns the number of corrupted guard bytes around the cores' scratch
+// slices (0 when every core stayed inside).
 inline std::size_t run_cores(HostThreads host, int cores, std::size_t scratch_bytes,
-                             const CoreKernel& kernel) {
+                             const CoreKernel& kernel, std::optional<Isa> isa = std::nullopt) {
   const std::size_t stride = scratch_bytes + 2 * kGuardBytes;
   std::vector<std::byte> arena(stride * cores, kGuardByte);
   auto run_core = [&](int core) {
     std::span<std::byte> slice(arena.data() + core * stride + kGuardBytes, scratch_bytes);
-    kernel(KernelCtx{core, cores, slice});
+    kernel(KernelCtx{core, cores, slice, isa});
   };
   if (host == HostThreads::one) {
     for (int c = 0; c < cores; ++c) run_core(c);

@@ -95,8 +95,10 @@ PoolCase random_pool(std::mt19937& rng, bool average) {
   } while (p.in_h + p.pad_top + p.pad_bottom < p.k_h || p.in_w + p.pad_left + p.pad_right < p.k_w);
   p.out_h = (p.in_h + p.pad_top + p.pad_bottom - p.k_h) / p.stride_h + 1;
   p.out_w = (p.in_w + p.pad_left + p.pad_right - p.k_w) / p.stride_w + 1;
-  p.c = chance(rng, 0.1) ? uniform(rng, 60, 140)
-                         : uniform(rng, 1, 20);  // also > one 64-channel block
+  // Also > one 64-channel block, and the 32/16-byte vectors with and without tails.
+  p.c = chance(rng, 0.1)    ? uniform(rng, 60, 140)
+        : chance(rng, 0.15) ? uniform(rng, 28, 52)
+                            : uniform(rng, 1, 20);
   p.in_type = chance(rng, 0.5) ? DType::u8 : DType::i8;
   p.out_type = average ? (chance(rng, 0.5) ? DType::u8 : DType::i8) : p.in_type;
   c.in = testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.c);
@@ -122,20 +124,25 @@ void check_pool_variant(bool average, unsigned seed) {
     } else {
       maxpool_ref(c.p, c.in.data(), expected.data());
     }
-    for (int cores = 1; cores <= 8; ++cores) {
-      for (auto host : testing::kAllHostThreads) {
-        std::vector<uint8_t> out(c.out_elems(), 0x5A);
-        testing::run_cores(host, cores, 0, [&](const KernelCtx& ctx) {
-          if (average) {
-            avgpool_ho(ctx, c.p, c.rq.view(), c.in.data(), out.data());
-          } else {
-            maxpool_ho(ctx, c.p, c.in.data(), out.data());
+    for (Isa isa : testing::supported_isas()) {
+      for (int cores = 1; cores <= 8; ++cores) {
+        for (auto host : testing::kAllHostThreads) {
+          std::vector<uint8_t> out(c.out_elems(), 0x5A);
+          testing::run_cores(
+              host, cores, 0,
+              [&](const KernelCtx& ctx) {
+                if (average) {
+                  avgpool_ho(ctx, c.p, c.rq.view(), c.in.data(), out.data());
+                } else {
+                  maxpool_ho(ctx, c.p, c.in.data(), out.data());
+                }
+              },
+              isa);
+          for (std::size_t e = 0; e < out.size(); ++e) {
+            ASSERT_EQ(out[e], expected[e])
+                << "seed " << seed << " case " << i << " element " << e << " cores " << cores << " "
+                << testing::host_threads_name(host) << " " << isa_name(isa) << ": " << c.text;
           }
-        });
-        for (std::size_t e = 0; e < out.size(); ++e) {
-          ASSERT_EQ(out[e], expected[e])
-              << "seed " << seed << " case " << i << " element " << e << " cores " << cores << " "
-              << testing::host_threads_name(host) << ": " << c.text;
         }
       }
     }
@@ -161,6 +168,28 @@ void check_pool_variant(bool average, unsigned seed) {
 TEST(MaxPoolHo, MatchesReference) {
   check_pool_variant(false, 7001);
 }
+TEST(MaxPoolHo, DronetShapeMatchesReferenceAtEveryIsa) {
+  // 100x100x32 -> 50x50x32, 3x3 stride 2 pad 1: the 32-byte vector path.
+  Pool2dParams p;
+  p.in_h = p.in_w = 100, p.c = 32, p.k_h = p.k_w = 3, p.stride_h = p.stride_w = 2;
+  p.pad_top = p.pad_left = p.pad_bottom = p.pad_right = 1, p.out_h = p.out_w = 50;
+  std::mt19937 rng(7003);
+  for (DType t : {DType::u8, DType::i8}) {
+    p.in_type = p.out_type = t;
+    ASSERT_EQ(validate_maxpool(p), "");
+    const auto in = testing::random_bytes(rng, 100 * 100 * 32);
+    std::vector<uint8_t> expected(50 * 50 * 32);
+    maxpool_ref(p, in.data(), expected.data());
+    for (Isa isa : testing::supported_isas()) {
+      std::vector<uint8_t> out(expected.size(), 0x5A);
+      testing::run_cores(
+          testing::HostThreads::one, 8, 0,
+          [&](const KernelCtx& ctx) { maxpool_ho(ctx, p, in.data(), out.data()); }, isa);
+      EXPECT_EQ(out, expected) << isa_name(isa) << " " << dtype_name(t);
+    }
+  }
+}
+
 TEST(AvgPoolHo, MatchesReference) {
   check_pool_variant(true, 7002);
 }

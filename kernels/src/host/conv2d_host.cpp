@@ -249,32 +249,6 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
 
 }  // namespace
 
-const char* isa_name(Isa isa) {
-  switch (isa) {
-    case Isa::portable: return "portable";
-    case Isa::avx2: return "avx2";
-    case Isa::avx512_vnni: return "avx512_vnni";
-  }
-  return "unknown";
-}
-
-bool isa_supported(Isa isa) {
-  switch (isa) {
-    case Isa::portable: return true;
-    case Isa::avx2: return __builtin_cpu_supports("avx2");
-    case Isa::avx512_vnni:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-             __builtin_cpu_supports("avx512vnni");
-  }
-  return false;
-}
-
-Isa best_isa() {
-  if (isa_supported(Isa::avx512_vnni)) return Isa::avx512_vnni;
-  if (isa_supported(Isa::avx2)) return Isa::avx2;
-  return Isa::portable;
-}
-
 bool host_conv2d_supports(const Conv2dParams& p) {
   return p.groups == 1 && (p.in_type == DType::u8 || p.in_type == DType::i8) &&
          validate_conv2d(p).empty();

@@ -35,7 +35,16 @@ struct AddParams {
 std::string validate_add(const AddParams& p);
 
 void add_ref(const AddParams& p, const void* in1, const void* in2, void* out);
-// Split over output pixels.
-void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2, void* out);
+// Split over output pixels. When add_fits_int32(p), computed in int32
+// (AVX2 at ctx's SIMD level), else in int64 like the reference.
+void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2,
+              void* out);
+
+// Whether every intermediate of the formula (x_i * mul + add of each input
+// stage, the sum, s * mul + add of the output stage) lies in int32 for all
+// inputs of the two types: an exact interval bound, so the int32 path gives
+// the int64 bits. (Products may wrap modulo 2^32: only the final value of
+// each stage must fit.)
+bool add_fits_int32(const AddParams& p);
 
 }  // namespace wren::kernels

@@ -35,7 +35,8 @@ struct KernelInfo {
 inline constexpr std::array<KernelInfo, static_cast<std::size_t>(KernelId::count)> kKernelTable{{
     {KernelId::conv2d_im2col_ho, "conv2d_im2col_ho", OpKind::conv2d, SplitDim::out_rows},
     {KernelId::conv2d_im2col_co, "conv2d_im2col_co", OpKind::conv2d, SplitDim::out_channels},
-    {KernelId::conv2d_pointwise_howo, "conv2d_pointwise_howo", OpKind::conv2d, SplitDim::out_pixels},
+    {KernelId::conv2d_pointwise_howo, "conv2d_pointwise_howo", OpKind::conv2d,
+     SplitDim::out_pixels},
     {KernelId::conv2d_depthwise_co, "conv2d_depthwise_co", OpKind::conv2d, SplitDim::out_channels},
     {KernelId::maxpool_ho, "maxpool_ho", OpKind::maxpool, SplitDim::out_rows},
     {KernelId::avgpool_ho, "avgpool_ho", OpKind::avgpool, SplitDim::out_rows},
@@ -46,15 +47,22 @@ inline constexpr std::array<KernelInfo, static_cast<std::size_t>(KernelId::count
 // The table is indexed by id: entry i must describe KernelId i.
 consteval bool kernel_table_is_complete() {
   for (std::size_t i = 0; i < kKernelTable.size(); ++i) {
-    if (static_cast<std::size_t>(kKernelTable[i].id) != i || kKernelTable[i].name.empty()) return false;
+    if (static_cast<std::size_t>(kKernelTable[i].id) != i || kKernelTable[i].name.empty())
+      return false;
   }
   return true;
 }
 static_assert(kernel_table_is_complete(), "kKernelTable must list every KernelId in order");
 
-constexpr const KernelInfo& kernel_info(KernelId id) { return kKernelTable[static_cast<std::size_t>(id)]; }
-constexpr std::string_view kernel_name(KernelId id) { return kernel_info(id).name; }
+constexpr const KernelInfo& kernel_info(KernelId id) {
+  return kKernelTable[static_cast<std::size_t>(id)];
+}
+constexpr std::string_view kernel_name(KernelId id) {
+  return kernel_info(id).name;
+}
 std::optional<KernelId> kernel_id_from_name(std::string_view name);
-constexpr bool is_valid_kernel_id(uint32_t raw) { return raw < static_cast<uint32_t>(KernelId::count); }
+constexpr bool is_valid_kernel_id(uint32_t raw) {
+  return raw < static_cast<uint32_t>(KernelId::count);
+}
 
 }  // namespace wren::kernels

@@ -23,14 +23,15 @@
 #include <vector>
 
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/isa.h"
 
 namespace wren::kernels::host {
 
-enum class Isa : uint8_t { portable, avx2, avx512_vnni };
-const char* isa_name(Isa isa);
-// The fastest ISA this CPU supports (__builtin_cpu_supports).
-Isa best_isa();
-bool isa_supported(Isa isa);
+// The SIMD levels (isa.h), under the names the host API has always used.
+using kernels::best_isa;
+using kernels::Isa;
+using kernels::isa_name;
+using kernels::isa_supported;
 
 // Dense convolutions (groups == 1) of any kernel, stride and padding.
 bool host_conv2d_supports(const Conv2dParams& p);
