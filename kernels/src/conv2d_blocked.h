@@ -4,6 +4,9 @@
 // tails for an odd last pixel and for the last out_c % 4 channels of a
 // group; requantization (or the raw int32 store) is fused in the epilogue.
 //
+// At the AVX2 and AVX-512 levels the 4x2 block of a pixel pair is one call
+// of a conv2d_pair.h kernel (same block, SIMD dot products and epilogue).
+//
 // A Columns source provides, for output pixel `pixel`, group `g` and slot
 // 0 or 1, a pointer to the K inputs that meet weight row o (laid out as
 // [k_h][k_w][in_c / groups]): an im2col copy, or the input pixel itself.
@@ -13,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "conv2d_pair.h"
 #include "kernel_common.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/parallel_split.h"
@@ -143,10 +147,38 @@ void conv2d_blocked_typed(const Conv2dParams& p, const Conv2dData& d, Range pixe
   }
 }
 
+// The same traversal with a SIMD kernel per pixel pair and group.
+template <class T, class Columns>
+void conv2d_blocked_pairs(const Conv2dParams& p, const Conv2dData& d, Range pixels, Range channels,
+                          Columns& columns, PairKernel<T> pair) {
+  const int k_len = p.k_h * p.k_w * p.in_c_per_group();
+  const int out_cg = p.out_c_per_group();
+  if (pixels.empty() || channels.empty()) return;
+  const int g_first = channels.begin / out_cg;
+  const int g_last = (channels.end - 1) / out_cg;
+  const PairOutput po{p.out_type, d.rq, d.acc_in, d.out};
+  for (int px = pixels.begin; px < pixels.end; px += 2) {
+    const bool two = px + 1 < pixels.end;
+    const std::size_t out_a = static_cast<std::size_t>(px) * p.out_c;
+    const std::size_t out_b = two ? out_a + p.out_c : out_a;
+    for (int g = g_first; g <= g_last; ++g) {
+      const T* a = columns(px, g, 0);
+      const T* b = two ? columns(px + 1, g, 1) : nullptr;
+      const int o_begin = std::max(channels.begin, g * out_cg);
+      const int o_end = std::min(channels.end, (g + 1) * out_cg);
+      pair(a, b, d.weights, k_len, o_begin, o_end, out_a, out_b, po);
+    }
+  }
+}
+
 // The output type is fixed at compile time so the epilogue does not branch on it.
 template <class T, class Columns>
 void conv2d_blocked(const Conv2dParams& p, const Conv2dData& d, Range pixels, Range channels,
-                    Columns& columns) {
+                    Columns& columns, Isa isa) {
+  if (const PairKernel<T> pair = pair_kernel<T>(isa, p.out_type)) {
+    conv2d_blocked_pairs<T>(p, d, pixels, channels, columns, pair);
+    return;
+  }
   with_output_store(p.out_type, d.rq, d.out, [&](auto store) {
     conv2d_blocked_typed<T>(p, d, pixels, channels, columns,
                             Epilogue<decltype(store)>{store, d.acc_in});

@@ -81,7 +81,7 @@ template <class T>
 void run_im2col(const KernelCtx& ctx, const Conv2dParams& p, const Conv2dData& d, Range pixels,
                 Range channels) {
   Im2colColumns<T> columns(p, static_cast<const T*>(d.in), ctx.scratch);
-  detail::conv2d_blocked<T>(p, d, pixels, channels, columns);
+  detail::conv2d_blocked<T>(p, d, pixels, channels, columns, effective_isa(ctx));
 }
 
 }  // namespace

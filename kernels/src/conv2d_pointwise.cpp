@@ -28,7 +28,7 @@ void conv2d_pointwise_howo(const KernelCtx& ctx, const Conv2dParams& p, const Co
   const Range pixels = split_range(p.out_h * p.out_w, ctx.core_id, ctx.num_cores);
   detail::with_input_type(p.in_type, [&]<class T>() {
     InputPixelColumns<T> columns{p, static_cast<const T*>(d.in)};
-    detail::conv2d_blocked<T>(p, d, pixels, {0, p.out_c}, columns);
+    detail::conv2d_blocked<T>(p, d, pixels, {0, p.out_c}, columns, effective_isa(ctx));
   });
 }
 

@@ -395,18 +395,22 @@ TEST(Conv2dVariants, MatchReferenceForEveryCoreCountAndSchedule) {
     const std::vector<uint8_t> expected = reference(c);
     for (const Variant& v : conv_variants()) {
       if (!conv2d_supports(v.id, c.p)) continue;
-      for (int cores = 1; cores <= 8; ++cores) {
-        for (testing::HostThreads host : testing::kAllHostThreads) {
-          std::vector<uint8_t> out(c.out_bytes(), 0x5A);
-          const std::size_t corrupted =
-              testing::run_cores(host, cores, conv2d_scratch_bytes(v.id, c.p),
-                                 [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); });
-          const std::string where = "seed " + std::to_string(kSeed) + " case " + std::to_string(i) +
-                                    " " + std::string(kernel_name(v.id)) + " cores " +
-                                    std::to_string(cores) + " " + testing::host_threads_name(host) +
-                                    ": " + c.text;
-          ASSERT_EQ(corrupted, 0u) << "scratch guard bytes overwritten, " << where;
-          ASSERT_EQ(compare(c, expected, out), "") << where;
+      for (Isa isa : testing::supported_isas()) {
+        for (int cores = 1; cores <= 8; ++cores) {
+          for (testing::HostThreads host : testing::kAllHostThreads) {
+            // Every schedule at the best level; the others on one thread (same code path).
+            if (isa != best_isa() && host != testing::HostThreads::one) continue;
+            std::vector<uint8_t> out(c.out_bytes(), 0x5A);
+            const std::size_t corrupted = testing::run_cores(
+                host, cores, conv2d_scratch_bytes(v.id, c.p),
+                [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); }, isa);
+            const std::string where = "seed " + std::to_string(kSeed) + " case " +
+                                      std::to_string(i) + " " + std::string(kernel_name(v.id)) +
+                                      " " + isa_name(isa) + " cores " + std::to_string(cores) +
+                                      " " + testing::host_threads_name(host) + ": " + c.text;
+            ASSERT_EQ(corrupted, 0u) << "scratch guard bytes overwritten, " << where;
+            ASSERT_EQ(compare(c, expected, out), "") << where;
+          }
         }
       }
     }
@@ -421,6 +425,8 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
     const ConvCase c = random_conv(rng, shape_of(i));
     const std::vector<uint8_t> expected = reference(c);
     const int cores = uniform(rng, 2, 8);
+    const std::vector<Isa> isas = testing::supported_isas();
+    const Isa isa = isas[static_cast<std::size_t>(i) % isas.size()];
     for (const Variant& v : conv_variants()) {
       if (!conv2d_supports(v.id, c.p)) continue;
       for (int core = 0; core < cores; ++core) {
@@ -428,8 +434,8 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
           std::vector<uint8_t> out(c.out_bytes(), sentinel);
           const std::size_t scratch = conv2d_scratch_bytes(v.id, c.p);
           std::vector<std::byte> arena(scratch + 2 * testing::kGuardBytes, testing::kGuardByte);
-          v.fn(KernelCtx{core, cores, std::span(arena.data() + testing::kGuardBytes, scratch)}, c.p,
-               c.data(out.data()));
+          v.fn(KernelCtx{core, cores, std::span(arena.data() + testing::kGuardBytes, scratch), isa},
+               c.p, c.data(out.data()));
           for (std::size_t b = 0; b < testing::kGuardBytes; ++b) {
             ASSERT_EQ(arena[b], testing::kGuardByte) << "scratch underrun, " << c.text;
             ASSERT_EQ(arena[testing::kGuardBytes + scratch + b], testing::kGuardByte)
@@ -443,7 +449,8 @@ TEST(Conv2dVariants, EachCoreWritesOnlyItsShare) {
             for (int b = 0; b < bytes; ++b) {
               const uint8_t want = mine ? expected[e * bytes + b] : sentinel;
               ASSERT_EQ(out[e * bytes + b], want)
-                  << kernel_name(v.id) << " core " << core << "/" << cores << " element " << e
+                  << kernel_name(v.id) << " " << isa_name(isa) << " core " << core << "/" << cores
+                  << " element " << e
                   << (mine ? " (own share, wrong value)" : " (outside its share)") << ": "
                   << c.text;
             }
@@ -486,18 +493,21 @@ TEST(Conv2dVariants, InputChannelTilesChainThroughAccIn) {
     const ConvCase first = tile(0, split, DType::i32);
     ConvCase last = tile(split, p.in_c, p.out_type);
     const int cores = uniform(rng, 1, 8);
-    std::vector<uint8_t> partial(first.out_bytes());
-    testing::run_cores(
-        testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(first.p),
-        [&](const KernelCtx& ctx) { conv2d_im2col_ho(ctx, first.p, first.data(partial.data())); });
-    last.acc_in.resize(last.out_elems());
-    std::memcpy(last.acc_in.data(), partial.data(), partial.size());
-    std::vector<uint8_t> out(last.out_bytes());
-    testing::run_cores(
-        testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(last.p),
-        [&](const KernelCtx& ctx) { conv2d_im2col_co(ctx, last.p, last.data(out.data())); });
-    EXPECT_EQ(compare(full, expected, out), "")
-        << "split at channel " << split << ": " << full.text;
+    for (Isa isa : testing::supported_isas()) {
+      std::vector<uint8_t> partial(first.out_bytes());
+      testing::run_cores(
+          testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(first.p),
+          [&](const KernelCtx& ctx) { conv2d_im2col_ho(ctx, first.p, first.data(partial.data())); },
+          isa);
+      last.acc_in.resize(last.out_elems());
+      std::memcpy(last.acc_in.data(), partial.data(), partial.size());
+      std::vector<uint8_t> out(last.out_bytes());
+      testing::run_cores(
+          testing::HostThreads::two, cores, conv2d_im2col_scratch_bytes(last.p),
+          [&](const KernelCtx& ctx) { conv2d_im2col_co(ctx, last.p, last.data(out.data())); }, isa);
+      EXPECT_EQ(compare(full, expected, out), "")
+          << isa_name(isa) << " split at channel " << split << ": " << full.text;
+    }
   }
 }
 
@@ -525,12 +535,83 @@ TEST(Conv2dVariants, DronetFirstLayerShapeMatchesReference) {
   c.w = testing::random_weights(rng, 32 * 25);
   c.rq = testing::random_requant(rng, 32, DType::i8);
   c.text = describe(p);
-  const auto expected = reference(c);
-  for (int cores : {1, 3, 8}) {
-    std::vector<uint8_t> out(c.out_bytes());
-    testing::run_cores(testing::HostThreads::one_per_core, cores, conv2d_im2col_scratch_bytes(p),
-                       [&](const KernelCtx& ctx) { conv2d_im2col_ho(ctx, p, c.data(out.data())); });
-    EXPECT_EQ(compare(c, expected, out), "") << "cores " << cores;
+  for (DType in_type : {DType::u8, DType::i8}) {
+    c.p.in_type = in_type;
+    const auto expected = reference(c);
+    for (Isa isa : testing::supported_isas()) {
+      for (int cores : {1, 3, 8}) {
+        std::vector<uint8_t> out(c.out_bytes());
+        testing::run_cores(
+            testing::HostThreads::one_per_core, cores, conv2d_im2col_scratch_bytes(p),
+            [&](const KernelCtx& ctx) { conv2d_im2col_ho(ctx, c.p, c.data(out.data())); }, isa);
+        EXPECT_EQ(compare(c, expected, out), "")
+            << isa_name(isa) << " " << dtype_name(in_type) << " cores " << cores;
+      }
+    }
+  }
+}
+
+// Channel counts of the real layers (columns of several SIMD steps plus a
+// tail) at every level, for each convolution variant that applies.
+TEST(Conv2dVariants, WideChannelsMatchReferenceAtEveryIsa) {
+  std::mt19937 rng(kSeed + 4);
+  for (int i = 0; i < 40; ++i) {
+    ConvCase c = random_conv(rng, i % 3 == 0 ? Shape::pointwise : Shape::general);
+    Conv2dParams& p = c.p;
+    p.in_c = uniform(rng, 16, 80);
+    p.out_c = uniform(rng, 1, 40);
+    c.in = testing::random_bytes(rng, static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
+    c.w = testing::random_weights(rng, static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c);
+    if (!c.acc_in.empty()) c.acc_in.resize(c.out_elems(), -12345);
+    c.rq = testing::random_requant(rng, p.out_c, p.out_type == DType::i32 ? DType::u8 : p.out_type);
+    c.text = describe(p);
+    ASSERT_EQ(validate_conv2d(p), "") << c.text;
+    const std::vector<uint8_t> expected = reference(c);
+    for (const Variant& v : conv_variants()) {
+      if (!conv2d_supports(v.id, p)) continue;
+      for (Isa isa : testing::supported_isas()) {
+        const int cores = uniform(rng, 1, 8);
+        std::vector<uint8_t> out(c.out_bytes(), 0x5A);
+        ASSERT_EQ(testing::run_cores(
+                      testing::HostThreads::one, cores, conv2d_scratch_bytes(v.id, p),
+                      [&](const KernelCtx& ctx) { v.fn(ctx, p, c.data(out.data())); }, isa),
+                  0u);
+        EXPECT_EQ(compare(c, expected, out), "")
+            << kernel_name(v.id) << " " << isa_name(isa) << " cores " << cores << ": " << c.text;
+      }
+    }
+  }
+}
+
+// Largest products everywhere (u8 255 or i8 -128 against weights of -128)
+// over long columns: the int16 widening and the VNNI forms stay exact.
+TEST(Conv2dVariants, ExtremeInputsAreExactAtEveryIsa) {
+  for (DType in_type : {DType::u8, DType::i8}) {
+    for (DType out_type : {DType::i32, DType::i8}) {
+      ConvCase c;
+      c.p = simple(6, 5, 131, 9, 3);
+      c.p.pad_top = c.p.pad_left = c.p.pad_bottom = c.p.pad_right = 1;
+      c.p.out_h = 6, c.p.out_w = 5;
+      c.p.in_type = in_type, c.p.out_type = out_type;
+      c.in.assign(6 * 5 * 131, in_type == DType::u8 ? 255 : 0x80);
+      c.w.assign(9 * 9 * 131, -128);
+      c.rq = Requant::from_quantlab(std::vector<int64_t>(9, 3), std::vector<int64_t>(9, 1 << 20),
+                                    24, -128, 127);
+      c.text = describe(c.p);
+      ASSERT_EQ(validate_conv2d(c.p), "");
+      const std::vector<uint8_t> expected = reference(c);
+      for (const Variant& v : conv_variants()) {
+        if (!conv2d_supports(v.id, c.p)) continue;
+        for (Isa isa : testing::supported_isas()) {
+          std::vector<uint8_t> out(c.out_bytes(), 0x5A);
+          testing::run_cores(
+              testing::HostThreads::one, 3, conv2d_scratch_bytes(v.id, c.p),
+              [&](const KernelCtx& ctx) { v.fn(ctx, c.p, c.data(out.data())); }, isa);
+          EXPECT_EQ(compare(c, expected, out), "")
+              << kernel_name(v.id) << " " << isa_name(isa) << ": " << c.text;
+        }
+      }
+    }
   }
 }
 
