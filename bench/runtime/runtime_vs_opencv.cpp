@@ -4,7 +4,9 @@
 // emulate mode. Prints median and min latency after warm-up and the ratio
 // of each to OpenCV's median. Goals: fast <= 0.5x, emulate <= 3x.
 //
-//   wren_runtime_bench [--iterations N] [--threads N]
+//   wren_runtime_bench [--iterations N] [--threads N] [--only fast|emulate]
+//
+// --only keeps the wren rows whose name contains the word (for profiling).
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
@@ -49,10 +51,12 @@ Timing time_it(int warmup, int iterations, const std::function<void()>& fn) {
 
 int run(int argc, char** argv) {
   int iterations = 50;
+  std::string only;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--iterations") == 0) iterations = std::max(1, std::atoi(argv[i + 1]));
     if (std::strcmp(argv[i], "--threads") == 0) threads = std::max(1, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
   }
   const int warmup = 5;
 
@@ -101,8 +105,10 @@ int run(int argc, char** argv) {
          {}});
     if (threads == 1) break;
   }
+  std::erase_if(rows, [&](const Row& r) { return r.name.find(only) == std::string::npos; });
   std::vector<int32_t> reference;
   std::size_t tiles = 0;
+  uint64_t dma_transfers = 0, dma_bytes = 0;
   std::string isa;
   for (Row& row : rows) {
     wren::runtime::Executor ex(wren::load_plan_bytes(plan, "nemo-dronet"), row.options);
@@ -117,13 +123,21 @@ int run(int argc, char** argv) {
       isa = wren::kernels::host::isa_name(ex.isa());
     tiles = 0;
     for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();
+    if (row.options.mode == wren::runtime::ExecMode::emulate) {
+      dma_transfers = dma_bytes = 0;
+      for (const auto& c : ex.run(input.bytes).counters) {
+        dma_transfers += c.dma.total_transfers();
+        dma_bytes += c.dma.total_bytes();
+      }
+    }
   }
 
   fmt::print("PULP-Dronet 200x200 on {} host threads, {} iterations after {} warm-up runs\n",
              threads, iterations, warmup);
-  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC; fast ISA {}; outputs {}\n\n",
-             g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, isa,
-             fmt::join(reference, " "));
+  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC, {} DMA transfers of {:.1f} kB; "
+             "fast ISA {}; outputs {}\n\n",
+             g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, dma_transfers,
+             static_cast<double>(dma_bytes) / 1e3, isa, fmt::join(reference, " "));
   fmt::print("{:<40} {:>10} {:>10} {:>10} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV",
              "goal");
   const auto row = [&](const std::string& name, const Timing& t, const char* goal) {

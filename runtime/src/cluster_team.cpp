@@ -1,10 +1,10 @@
 #include "wren/runtime/cluster_team.h"
 
 #include <algorithm>
+#include <chrono>
 #include <utility>
 
 #include "wren/base/error.h"
-#include "wren/kernels/parallel_split.h"
 
 namespace wren::runtime {
 namespace {
@@ -13,12 +13,33 @@ namespace {
 // exception; never leaves the team.
 struct BarrierAborted {};
 
+int hardware_threads() {
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 int effective_host_threads(int num_cores, int host_threads) {
-  if (host_threads == 0) {
-    const int hardware = static_cast<int>(std::thread::hardware_concurrency());
-    return std::clamp(hardware, 1, num_cores);
-  }
+  if (host_threads == 0) return std::clamp(hardware_threads(), 1, num_cores);
   return std::min(host_threads, num_cores);
+}
+
+void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Polls `ready` for up to kSpinMicros; true if it came true.
+template <typename Ready>
+bool spin_until(Ready& ready) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::microseconds(ClusterTeam::kSpinMicros);
+  for (;;) {
+    for (int i = 0; i < 64; ++i) {
+      if (ready()) return true;
+      cpu_relax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return ready();
+  }
 }
 
 }  // namespace
@@ -28,7 +49,9 @@ ClusterTeam::ClusterTeam(int num_cores, int host_threads)
       host_threads_(num_cores >= 1 && num_cores <= kMaxCores && host_threads >= 0
                         ? effective_host_threads(num_cores, host_threads)
                         : 0),
-      limit_threads_(host_threads_ < num_cores_) {
+      limit_threads_(host_threads_ < num_cores_),
+      spin_(host_threads_ <= hardware_threads()),
+      spin_full_(num_cores_ <= hardware_threads()) {
   if (num_cores < 1 || num_cores > kMaxCores) {
     fail(ErrorCode::invalid_config, "cluster: {} cores requested, expected 1..{}", num_cores,
          kMaxCores);
@@ -49,7 +72,7 @@ ClusterTeam::~ClusterTeam() {
     CoreSlot& slot = slots_[static_cast<size_t>(core)];
     {
       std::lock_guard lock(slot.mutex);
-      slot.stopping = true;
+      slot.stopping.store(true);
     }
     slot.cv.notify_one();
   }
@@ -68,30 +91,49 @@ int ClusterTeam::core_of_this_thread() const {
   return -1;
 }
 
-void ClusterTeam::start_fork(const CoreFunction& fn, int cores_to_wake, bool independent) {
+// The waker changes the state `ready` reads (seq_cst), then reads
+// `sleeping` (seq_cst); the waiter sets `sleeping` under the mutex, then
+// reads the state: one of the two sees the other, so a wake-up is never lost
+// and a waiter that is only polling costs the waker no system call.
+template <typename Ready>
+void ClusterTeam::wait_on(CoreSlot& slot, bool spin, Ready&& ready) {
+  if (spin && spin_until(ready)) return;
+  std::unique_lock lock(slot.mutex);
+  slot.sleeping.store(true);
+  slot.cv.wait(lock, ready);
+  slot.sleeping.store(false);
+}
+
+void ClusterTeam::wake(CoreSlot& slot) {
+  if (!slot.sleeping.load()) return;
+  { std::lock_guard lock(slot.mutex); }  // the waiter is inside cv.wait now
+  slot.cv.notify_one();
+}
+
+void ClusterTeam::start_fork(const CoreFunction& fn) {
   // No core runs now: the previous fork joined. Everything written here is
-  // published to each core by its slot mutex.
+  // published to each core by its fork_generation (or its slot mutex).
   job_ = &fn;
-  independent_ = independent;
   errors_.fill(nullptr);
   arrived_.store(0);
-  remaining_.store(cores_to_wake);
-  for (int core = 0; core < cores_to_wake; ++core) {
+  remaining_.store(num_cores_);
+  for (int core = 0; core < num_cores_; ++core) {
     CoreSlot& slot = slots_[static_cast<size_t>(core)];
     {
-      std::lock_guard lock(slot.mutex);
+      std::lock_guard lock(slot.mutex);  // barrier() reads aborted under it
       slot.aborted = false;
-      ++slot.fork_generation;
     }
-    slot.cv.notify_one();
+    slot.fork_generation.fetch_add(1);
+    wake(slot);
   }
 }
 
 void ClusterTeam::join_fork() {
-  {
-    std::unique_lock lock(join_mutex_);
-    join_cv_.wait(lock, [this] { return remaining_.load() == 0; });
-  }
+  wait_on(joiner_, spin_full_, [this] { return remaining_.load() == 0; });
+  finish_fork();
+}
+
+void ClusterTeam::finish_fork() {
   job_ = nullptr;
   forks_.fetch_add(1);
   for (const auto& error : errors_) {
@@ -108,14 +150,14 @@ void ClusterTeam::check_not_nested(const char* what) const {
 void ClusterTeam::fork(CoreFunction fn) {
   check_not_nested("fork");
   std::lock_guard serial(caller_mutex_);
-  start_fork(fn, num_cores_, false);
+  start_fork(fn);
   join_fork();
 }
 
 void ClusterTeam::fork_independent(CoreFunction fn) {
   check_not_nested("fork_independent");
   std::lock_guard serial(caller_mutex_);
-  // This thread runs the first block of cores, so it counts as forked.
+  // This thread runs cores too, so it counts as forked.
   struct Owner {
     std::atomic<std::thread::id>& id;
     explicit Owner(std::atomic<std::thread::id>& i) : id(i) {
@@ -123,16 +165,35 @@ void ClusterTeam::fork_independent(CoreFunction fn) {
     }
     ~Owner() { id.store(std::thread::id{}); }
   } owner(forking_thread_);
-  // Runner 0 is this thread; the threads of cores 0.. run blocks 1..
-  const int runners = host_threads_;
-  start_fork(fn, runners - 1, true);
-  run_block(0, runners);
-  join_fork();
+  job_ = &fn;
+  errors_.fill(nullptr);
+  next_core_.store(1);  // core 0 is this thread's
+  const int runners = host_threads_ - 1;
+  for (int r = 0; r < runners; ++r) {
+    CoreSlot& slot = slots_[static_cast<size_t>(r)];
+    slot.offer.store(kOffered);  // publishes job_, errors_ and next_core_
+    wake(slot);
+  }
+  try {
+    fn(0);
+  } catch (...) {
+    errors_[0] = std::current_exception();
+  }
+  run_claimed_cores();
+  // Withdraw the offers nobody took; wait for the runners that took one.
+  for (int r = 0; r < runners; ++r) {
+    CoreSlot& slot = slots_[static_cast<size_t>(r)];
+    int offered = kOffered;
+    if (slot.offer.compare_exchange_strong(offered, kNoOffer)) continue;
+    wait_on(joiner_, spin_, [&] { return slot.offer.load() == kNoOffer; });
+  }
+  finish_fork();
 }
 
-void ClusterTeam::run_block(int runner, int runners) {
-  const kernels::Range block = kernels::split_range(num_cores_, runner, runners);
-  for (int core = block.begin; core < block.end; ++core) {
+void ClusterTeam::run_claimed_cores() {
+  for (;;) {
+    const int core = next_core_.fetch_add(1);
+    if (core >= num_cores_) return;
     try {
       (*job_)(core);
     } catch (...) {
@@ -143,41 +204,50 @@ void ClusterTeam::run_block(int runner, int runners) {
 
 void ClusterTeam::core_main(int core_id) {
   CoreSlot& slot = slots_[static_cast<size_t>(core_id)];
+  // Only fork_independent() runners poll: the others wake for fork() alone.
+  const bool spin = spin_ && core_id < host_threads_ - 1;
   uint64_t seen_generation = 0;
   for (;;) {
-    {
-      std::unique_lock lock(slot.mutex);
-      slot.cv.wait(lock, [&] { return slot.stopping || slot.fork_generation != seen_generation; });
-      if (slot.stopping) return;
-      seen_generation = slot.fork_generation;
-      slot.independent = independent_;
+    wait_on(slot, spin, [&] {
+      return slot.offer.load() == kOffered || slot.fork_generation.load() != seen_generation ||
+             slot.stopping.load();
+    });
+    if (slot.stopping.load()) return;
+    int offered = kOffered;
+    if (slot.offer.compare_exchange_strong(offered, kTaken)) {
+      slot.independent = true;
+      run_claimed_cores();
+      slot.independent = false;
+      // seq_cst, then wake() reads `sleeping`: see wait_on().
+      slot.offer.store(kNoOffer);
+      wake(joiner_);
+      continue;
     }
-    if (slot.independent) {
-      // Cores 1..runners-1 woke as runners; runner 0 is the caller.
-      run_block(core_id + 1, host_threads_);
-    } else {
-      std::exception_ptr error;
-      acquire_permit();
-      try {
-        (*job_)(core_id);
-      } catch (const BarrierAborted&) {
-        // Another core failed; its exception is the one reported.
-      } catch (...) {
-        error = std::current_exception();
-        abort_barriers();
-      }
-      release_permit();
-      // Moved, not copied: this thread must drop its reference before fork()
-      // can return (libstdc++ counts exception_ptr references invisibly to TSan).
-      errors_[static_cast<size_t>(core_id)] = std::move(error);
-    }
-    // The release of this decrement (a read-modify-write chain ending in the
-    // last core's) publishes errors_ to fork(), which reads remaining_ == 0.
-    if (remaining_.fetch_sub(1) == 1) {
-      { std::lock_guard lock(join_mutex_); }  // fork() is waiting or will see 0
-      join_cv_.notify_one();
-    }
+    const uint64_t generation = slot.fork_generation.load();
+    if (generation == seen_generation) continue;  // the offer was withdrawn
+    seen_generation = generation;
+    run_full_fork_core(core_id);
   }
+}
+
+void ClusterTeam::run_full_fork_core(int core_id) {
+  std::exception_ptr error;
+  acquire_permit();
+  try {
+    (*job_)(core_id);
+  } catch (const BarrierAborted&) {
+    // Another core failed; its exception is the one reported.
+  } catch (...) {
+    error = std::current_exception();
+    abort_barriers();
+  }
+  release_permit();
+  // Moved, not copied: this thread must drop its reference before fork()
+  // can return (libstdc++ counts exception_ptr references invisibly to TSan).
+  errors_[static_cast<size_t>(core_id)] = std::move(error);
+  // The release of this decrement (a read-modify-write chain ending in the
+  // last core's) publishes errors_ to fork(), which reads remaining_ == 0.
+  if (remaining_.fetch_sub(1) == 1) wake(joiner_);
 }
 
 void ClusterTeam::acquire_permit() {

@@ -173,15 +173,9 @@ void Executor::collect(std::size_t node_index) {
 
 void Executor::run_emulate() {
   DmaEngine& dma = *dma_;
-  const auto issue = [&](const DmaTransfer* first, uint32_t count) {
-    DmaId last{};
-    for (uint32_t i = 0; i < count; ++i) last = dma.issue(first[i]);
-    return last;
-  };
   // Prologue: the first node's weights prefetch (nothing runs before it).
   DmaCounters before = dma.counters();
-  const BoundNode& first = bound_.nodes.front();
-  issue(first.l3_prefetch.data(), static_cast<uint32_t>(first.l3_prefetch.size()));
+  dma.issue(bound_.nodes.front().l3_prefetch);
   dma.wait_all();
   DmaCounters after = dma.counters();
   DmaDirectionCounts l3_for_next = (after - before).at(MemLevel::l3, MemLevel::l2);
@@ -192,22 +186,27 @@ void Executor::run_emulate() {
     before = after;
     const uint64_t forks_before = team_->fork_count();
     // The next node's weights stream in while this one computes.
-    if (ni + 1 < bound_.nodes.size()) {
-      const BoundNode& next = bound_.nodes[ni + 1];
-      issue(next.l3_prefetch.data(), static_cast<uint32_t>(next.l3_prefetch.size()));
-    }
+    if (ni + 1 < bound_.nodes.size()) dma.issue(bound_.nodes[ni + 1].l3_prefetch);
     if (memories_.checked()) memories_.poison(MemLevel::l1, 0, bound_.arenas.l1_bytes);
-    const DmaTransfer* transfers = node.tile_transfers.data();
-    DmaId next_in = issue(transfers + node.tiles[0].dma_in_begin, node.tiles[0].dma_in_count);
-    DmaId last_out{};
+    const std::span<const DmaTransfer> transfers = node.tile_transfers;
+    const auto dma_in = [&](const BoundTile& t) {
+      return dma.issue(transfers.subspan(t.dma_in_begin, t.dma_in_count));
+    };
+    DmaId next_in = dma_in(node.tiles[0]);
+    // The dma_out ids of the previous tile and of the one before it.
+    DmaId last_out{}, older_out{};
     for (std::size_t ti = 0; ti < node.tiles.size(); ++ti) {
       const BoundTile& tile = node.tiles[ti];
       if (next_in.value != 0) dma.wait(next_in);
       if (tile.wait_previous_out && last_out.value != 0) dma.wait(last_out);
+      // Tile ti - 2 used the same half of a double buffer: its output must be
+      // out before this tile writes. The FIFO usually finished it already
+      // (this tile's dma_in came after it); a tile without dma_in needs it.
+      if (older_out > next_in) dma.wait(older_out);
       next_in = DmaId{};
       const BoundTile* following = ti + 1 < node.tiles.size() ? &node.tiles[ti + 1] : nullptr;
       const bool early = following != nullptr && following->dma_in_early;
-      if (early) next_in = issue(transfers + following->dma_in_begin, following->dma_in_count);
+      if (early) next_in = dma_in(*following);
       if (memories_.checked()) guard_tile(node, ti, early);
       run_tile(node, ni, ti);
       if (memories_.checked()) {
@@ -218,10 +217,10 @@ void Executor::run_emulate() {
         }
       }
       counters.macs += tile.macs;
-      const DmaId out = issue(transfers + tile.dma_out_begin, tile.dma_out_count);
+      const DmaId out = dma.issue(transfers.subspan(tile.dma_out_begin, tile.dma_out_count));
+      older_out = last_out;
       if (out.value != 0) last_out = out;
-      if (following != nullptr && !early)
-        next_in = issue(transfers + following->dma_in_begin, following->dma_in_count);
+      if (following != nullptr && !early) next_in = dma_in(*following);
     }
     dma.wait_all();
     if (memories_.checked()) memories_.clear_guards(MemLevel::l1);

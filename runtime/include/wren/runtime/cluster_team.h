@@ -15,8 +15,13 @@
 //   execute at the same time: a core holds one of `host_threads` permits
 //   while it runs and gives it back while it waits in barrier(), so barriers
 //   work for any host_threads. Results must not depend on it; only speed does.
-// - All waiting blocks on mutexes and condition variables; nothing spins (the
-//   host has 2 cores shared with the DMA thread and with other work).
+// - Waiting blocks on mutexes and condition variables. The one exception is
+//   short: when the threads of fork_independent() fit the host's hardware
+//   threads, its runner threads and the caller poll for up to kSpinMicros
+//   before blocking (waiting for the next fork, waiting for the join), because
+//   a futex wake-up costs 10-50 us on a small VM and kernels on one tile are
+//   ~10-100 us apart; oversubscribed teams (more threads than hardware
+//   threads) never poll, so a poller cannot starve the thread it waits for.
 // - barrier() may only be called from inside a forked function and must be
 //   reached by all N cores the same number of times (as on the hardware).
 // - An exception thrown by a forked function is captured; cores waiting in a
@@ -45,6 +50,8 @@ namespace wren::runtime {
 class ClusterTeam {
  public:
   static constexpr int kMaxCores = 8;
+  // The longest a thread polls before it blocks (see the contract).
+  static constexpr int kSpinMicros = 50;
 
   // num_cores in 1..8; host_threads >= 1 (clamped to num_cores), or 0 for
   // min(num_cores, host hardware threads). Bad values: ErrorCode::invalid_config.
@@ -67,32 +74,44 @@ class ClusterTeam {
 
   // Like fork(), for functions whose cores never meet (every kernel of a
   // tile: each core computes its own share): runs fn(core_id) once for every
-  // core id, but on only host_threads host threads, each taking a block of
-  // consecutive core ids, the calling thread taking the first. That wakes
-  // host_threads - 1 threads instead of num_cores (none with 1 host thread),
-  // which on a 2-core host cuts the cost of a fork several times. fn must
-  // not call barrier() (ErrorCode::internal). Exceptions and fork_count() as
-  // for fork().
+  // core id, but on at most host_threads host threads. The calling thread
+  // runs core 0 and offers the rest to host_threads - 1 runner threads; the
+  // core ids are claimed one at a time by whoever is free, and an offer no
+  // runner has taken when the caller has run out of core ids is withdrawn,
+  // so a runner that the host has not scheduled yet never delays the join
+  // (a 2-vCPU VM shared with builds does that often). With 1 host thread
+  // nothing is woken. fn must not call barrier() (ErrorCode::internal).
+  // Exceptions and fork_count() as for fork().
   void fork_independent(CoreFunction fn);
 
  private:
   // What one core waits on: its own mutex and condition variable, so that a
   // fork or a barrier release wakes each core without all of them fighting
   // over one mutex (on 2 host cores that herd doubled the fork latency).
+  // CoreSlot::offer: none; offered by the caller; taken by the runner.
+  static constexpr int kNoOffer = 0, kOffered = 1, kTaken = 2;
   struct alignas(64) CoreSlot {
     std::mutex mutex;
     std::condition_variable cv;
-    uint64_t fork_generation = 0;     // bumped by fork()
-    uint64_t barrier_generation = 0;  // bumped when a barrier completes
-    bool aborted = false;             // a core of the current fork threw
-    bool independent = false;         // running a fork_independent() block
-    bool stopping = false;
+    std::atomic<uint64_t> fork_generation{0};  // bumped by fork()
+    std::atomic<int> offer{kNoOffer};          // fork_independent() work for this runner
+    std::atomic<bool> sleeping{false};         // in cv.wait: a waker must notify
+    std::atomic<bool> stopping{false};
+    uint64_t barrier_generation = 0;  // bumped when a barrier completes (mutex)
+    bool aborted = false;             // a core of the current fork threw (mutex)
+    bool independent = false;         // running fork_independent() work (own thread only)
   };
-
   void core_main(int core_id);
-  void start_fork(const CoreFunction& fn, int cores_to_wake, bool independent);
+  void start_fork(const CoreFunction& fn);
   void join_fork();
-  void run_block(int runner, int runners);
+  void finish_fork();
+  // Blocks (after polling if `spin`) until `ready` holds; `slot` gives the
+  // mutex, condition variable and sleeping flag a waker checks.
+  template <typename Ready>
+  void wait_on(CoreSlot& slot, bool spin, Ready&& ready);
+  static void wake(CoreSlot& slot);
+  void run_claimed_cores();
+  void run_full_fork_core(int core_id);
   int core_of_this_thread() const;  // -1 outside the team
   void check_not_nested(const char* what) const;
   void acquire_permit();
@@ -102,17 +121,18 @@ class ClusterTeam {
   const int num_cores_;
   const int host_threads_;
   const bool limit_threads_;  // host_threads_ < num_cores_: permits in use
+  const bool spin_;           // host_threads_ fit the hardware threads: poll before blocking
+  const bool spin_full_;      // num_cores_ fit them too: fork() may poll at the join
 
   std::mutex caller_mutex_;                        // serialises fork() callers
-  std::atomic<std::thread::id> forking_thread_{};  // runs a block in fork_independent()
+  std::atomic<std::thread::id> forking_thread_{};  // runs core 0 in fork_independent()
   const CoreFunction* job_ = nullptr;
-  bool independent_ = false;  // the current fork is a fork_independent()
   std::atomic<uint64_t> forks_{0};
   std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
 
-  std::atomic<int> remaining_{0};  // cores still running the current fork
-  std::mutex join_mutex_;
-  std::condition_variable join_cv_;
+  std::atomic<int> remaining_{0};   // fork(): cores still running
+  std::atomic<int> next_core_{0};   // fork_independent(): next core id to claim
+  CoreSlot joiner_;                 // the caller waiting for a join (mutex, cv, sleeping)
 
   std::atomic<int> arrived_{0};  // cores waiting in the current barrier
 

@@ -22,8 +22,9 @@
 //   else after this tile's dma_out), fork the emulated cores on the tile's
 //   kernel (core i gets im2col scratch at offset + i * bytes_per_core), then
 //   issue its dma_out; a tile whose output buffer the previous tile's
-//   dma_out still reads waits for that copy first; the node ends when all
-//   its transfers completed.
+//   dma_out still reads waits for that copy first, and every tile has the
+//   dma_out of the tile two before it (the same half of the double buffer)
+//   completed; the node ends when all its transfers completed.
 //   Checked mode (ExecOptions::checked) poisons L1 before every node and,
 //   around every kernel call, turns all of L1 outside the live buffers (this
 //   tile's, the next tile's and the previous tile's output still being
