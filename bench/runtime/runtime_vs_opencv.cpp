@@ -134,10 +134,11 @@ int run(int argc, char** argv) {
 
   fmt::print("PULP-Dronet 200x200 on {} host threads, {} iterations after {} warm-up runs\n",
              threads, iterations, warmup);
-  fmt::print("wren plan: {} layers, {} tiles, {:.1f} MMAC, {} DMA transfers of {:.1f} kB; "
-             "fast ISA {}; outputs {}\n\n",
-             g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, dma_transfers,
-             static_cast<double>(dma_bytes) / 1e3, isa, fmt::join(reference, " "));
+  fmt::print(
+      "wren plan: {} layers, {} tiles, {:.1f} MMAC, {} DMA transfers of {:.1f} kB; "
+      "fast ISA {}; outputs {}\n\n",
+      g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, dma_transfers,
+      static_cast<double>(dma_bytes) / 1e3, isa, fmt::join(reference, " "));
   fmt::print("{:<40} {:>10} {:>10} {:>10} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV",
              "goal");
   const auto row = [&](const std::string& name, const Timing& t, const char* goal) {

@@ -80,7 +80,8 @@ void DmaEngine::perform_locked(std::unique_lock<std::mutex>& lock, uint64_t id) 
   std::array<Pending, kBatch> batch;
   std::array<std::exception_ptr, kBatch> errors;
   while (last_completed_ < id && count_ > 0) {
-    const std::size_t n = std::min({kBatch, count_, static_cast<std::size_t>(id - last_completed_)});
+    const std::size_t n =
+        std::min({kBatch, count_, static_cast<std::size_t>(id - last_completed_)});
     for (std::size_t i = 0; i < n; ++i) {
       batch[i] = ring_[head_];
       head_ = (head_ + 1) % ring_.size();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "wren/base/error.h"
@@ -103,6 +105,14 @@ DmaTransfer random_transfer(std::mt19937& rng, const Memories& mem) {
   return t;
 }
 
+// Both ways a transfer gets performed: by the thread that waits for it (the
+// default, for small transfers) and by the worker thread (every transfer).
+constexpr DmaOptions kPerformers[] = {DmaOptions{}, DmaOptions{.worker_min_bytes = 0}};
+
+std::string performer_name(const DmaOptions& o) {
+  return o.worker_min_bytes == 0 ? "worker performs" : "waiter performs";
+}
+
 template <typename Fn>
 Error error_of(Fn&& fn) {
   try {
@@ -132,31 +142,34 @@ TEST(DmaTransfer, BytesRowsAndDescription) {
 }
 
 TEST(DmaEngine, RandomTransfersMatchThePlainReferenceCopy) {
-  std::mt19937 rng(1234);
-  Memories mem(kSizes);
-  fill_random(mem, rng);
-  Image expected = snapshot(mem);
-  DmaEngine dma(mem);
-  DmaCounters expected_counts;
-  for (int batch = 0; batch < 20; ++batch) {
-    // Issued back to back; FIFO order makes the sequential reference exact.
-    for (int i = 0; i < 40; ++i) {
-      const DmaTransfer t = random_transfer(rng, mem);
-      ASSERT_NO_THROW(validate_transfer(mem, t)) << describe(t);
-      reference_copy(expected, t);
-      auto& d =
-          expected_counts
-              .by_direction[static_cast<size_t>(t.src_level)][static_cast<size_t>(t.dst_level)];
-      d.bytes += uint64_t{t.inner_bytes} * t.count_1 * t.count_2;
-      d.rows += uint64_t{t.count_1} * t.count_2;
-      d.transfers += 1;
-      dma.issue(t);
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    std::mt19937 rng(1234);
+    Memories mem(kSizes);
+    fill_random(mem, rng);
+    Image expected = snapshot(mem);
+    DmaEngine dma(mem, options);
+    DmaCounters expected_counts;
+    for (int batch = 0; batch < 20; ++batch) {
+      // Issued back to back; FIFO order makes the sequential reference exact.
+      for (int i = 0; i < 40; ++i) {
+        const DmaTransfer t = random_transfer(rng, mem);
+        ASSERT_NO_THROW(validate_transfer(mem, t)) << describe(t);
+        reference_copy(expected, t);
+        auto& d =
+            expected_counts
+                .by_direction[static_cast<size_t>(t.src_level)][static_cast<size_t>(t.dst_level)];
+        d.bytes += uint64_t{t.inner_bytes} * t.count_1 * t.count_2;
+        d.rows += uint64_t{t.count_1} * t.count_2;
+        d.transfers += 1;
+        dma.issue(t);
+      }
+      dma.wait_all();
+      expect_same(expected, mem);
     }
-    dma.wait_all();
-    expect_same(expected, mem);
+    EXPECT_EQ(dma.counters(), expected_counts);
+    EXPECT_EQ(dma.counters().total_transfers(), 800u);
   }
-  EXPECT_EQ(dma.counters(), expected_counts);
-  EXPECT_EQ(dma.counters().total_transfers(), 800u);
 }
 
 TEST(DmaEngine, CountsBytesTransfersAndRowsPerDirection) {
@@ -225,140 +238,149 @@ TEST(DmaEngine, CountsBytesTransfersAndRowsPerDirection) {
 }
 
 TEST(DmaEngine, OutOfRangeTransfersAreRejectedBeforeCopying) {
-  constexpr uint32_t kU32Max = std::numeric_limits<uint32_t>::max();
-  const DmaTransfer base{.src_level = MemLevel::l2,
-                         .src_offset = 0,
-                         .dst_level = MemLevel::l1,
-                         .dst_offset = 0,
-                         .inner_bytes = 16,
-                         .count_1 = 4,
-                         .src_stride_1 = 32,
-                         .dst_stride_1 = 16};
-  std::vector<std::pair<std::string, DmaTransfer>> bad;
-  auto add = [&](std::string what, auto&& change) {
-    DmaTransfer t = base;
-    change(t);
-    bad.emplace_back(std::move(what), t);
-  };
-  add("destination", [](DmaTransfer& t) { t.dst_offset = 8192 - 63; });  // needs 64
-  add("source", [](DmaTransfer& t) { t.src_offset = 32768 - 111; });     // needs 3*32+16 = 112
-  add("destination", [](DmaTransfer& t) { t.dst_offset = kU32Max; });
-  add("source", [](DmaTransfer& t) { t.src_stride_1 = kU32Max; });
-  add("source", [](DmaTransfer& t) {
-    t.count_1 = kU32Max, t.src_stride_1 = kU32Max, t.count_2 = kU32Max, t.src_stride_2 = kU32Max;
-    t.src_offset = kU32Max;
-  });
-  add("destination", [](DmaTransfer& t) { t.count_2 = 2, t.dst_stride_2 = 8192; });
-  add("source", [](DmaTransfer& t) {
-    t.inner_bytes = kU32Max;
-    t.count_1 = 1;
-  });
-  add("empty", [](DmaTransfer& t) { t.inner_bytes = 0; });
-  add("empty", [](DmaTransfer& t) { t.count_1 = 0; });
-  add("empty", [](DmaTransfer& t) { t.count_2 = 0; });
-  add("unknown", [](DmaTransfer& t) { t.src_level = static_cast<MemLevel>(3); });
-  add("unknown", [](DmaTransfer& t) { t.dst_level = static_cast<MemLevel>(200); });
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    constexpr uint32_t kU32Max = std::numeric_limits<uint32_t>::max();
+    const DmaTransfer base{.src_level = MemLevel::l2,
+                           .src_offset = 0,
+                           .dst_level = MemLevel::l1,
+                           .dst_offset = 0,
+                           .inner_bytes = 16,
+                           .count_1 = 4,
+                           .src_stride_1 = 32,
+                           .dst_stride_1 = 16};
+    std::vector<std::pair<std::string, DmaTransfer>> bad;
+    auto add = [&](std::string what, auto&& change) {
+      DmaTransfer t = base;
+      change(t);
+      bad.emplace_back(std::move(what), t);
+    };
+    add("destination", [](DmaTransfer& t) { t.dst_offset = 8192 - 63; });  // needs 64
+    add("source", [](DmaTransfer& t) { t.src_offset = 32768 - 111; });     // needs 3*32+16 = 112
+    add("destination", [](DmaTransfer& t) { t.dst_offset = kU32Max; });
+    add("source", [](DmaTransfer& t) { t.src_stride_1 = kU32Max; });
+    add("source", [](DmaTransfer& t) {
+      t.count_1 = kU32Max, t.src_stride_1 = kU32Max, t.count_2 = kU32Max, t.src_stride_2 = kU32Max;
+      t.src_offset = kU32Max;
+    });
+    add("destination", [](DmaTransfer& t) { t.count_2 = 2, t.dst_stride_2 = 8192; });
+    add("source", [](DmaTransfer& t) {
+      t.inner_bytes = kU32Max;
+      t.count_1 = 1;
+    });
+    add("empty", [](DmaTransfer& t) { t.inner_bytes = 0; });
+    add("empty", [](DmaTransfer& t) { t.count_1 = 0; });
+    add("empty", [](DmaTransfer& t) { t.count_2 = 0; });
+    add("unknown", [](DmaTransfer& t) { t.src_level = static_cast<MemLevel>(3); });
+    add("unknown", [](DmaTransfer& t) { t.dst_level = static_cast<MemLevel>(200); });
 
-  std::mt19937 rng(7);
-  Memories mem(kSizes);
-  fill_random(mem, rng);
-  const Image before = snapshot(mem);
-  DmaEngine dma(mem);
-  for (const auto& [what, t] : bad) {
-    SCOPED_TRACE(describe(t));
-    const Error sync = error_of([&] { validate_transfer(mem, t); });
-    EXPECT_EQ(sync.code(), ErrorCode::invalid_plan);
-    EXPECT_NE(std::string(sync.what()).find(what), std::string::npos) << sync.what();
-    const DmaId id = dma.issue(t);
-    const Error async = error_of([&] { dma.wait(id); });
-    EXPECT_EQ(async.code(), ErrorCode::invalid_plan);
-    EXPECT_NE(std::string(async.what()).find("DMA transfer " + std::to_string(id.value)),
-              std::string::npos)
-        << async.what();
-    // Reported once: the failure is consumed by the wait.
-    EXPECT_NO_THROW(dma.wait(id));
+    std::mt19937 rng(7);
+    Memories mem(kSizes);
+    fill_random(mem, rng);
+    const Image before = snapshot(mem);
+    DmaEngine dma(mem, options);
+    for (const auto& [what, t] : bad) {
+      SCOPED_TRACE(describe(t));
+      const Error sync = error_of([&] { validate_transfer(mem, t); });
+      EXPECT_EQ(sync.code(), ErrorCode::invalid_plan);
+      EXPECT_NE(std::string(sync.what()).find(what), std::string::npos) << sync.what();
+      const DmaId id = dma.issue(t);
+      const Error async = error_of([&] { dma.wait(id); });
+      EXPECT_EQ(async.code(), ErrorCode::invalid_plan);
+      EXPECT_NE(std::string(async.what()).find("DMA transfer " + std::to_string(id.value)),
+                std::string::npos)
+          << async.what();
+      // Reported once: the failure is consumed by the wait.
+      EXPECT_NO_THROW(dma.wait(id));
+    }
+    expect_same(before, mem);
+    EXPECT_EQ(dma.counters(), DmaCounters{});
+    // The same transfer ending exactly at the arena's end is fine.
+    DmaTransfer fits = base;
+    fits.dst_offset = 8192 - 64;
+    dma.wait(dma.issue(fits));
+    EXPECT_EQ(dma.counters().bytes(MemLevel::l2, MemLevel::l1), 64u);
   }
-  expect_same(before, mem);
-  EXPECT_EQ(dma.counters(), DmaCounters{});
-  // The same transfer ending exactly at the arena's end is fine.
-  DmaTransfer fits = base;
-  fits.dst_offset = 8192 - 64;
-  dma.wait(dma.issue(fits));
-  EXPECT_EQ(dma.counters().bytes(MemLevel::l2, MemLevel::l1), 64u);
 }
 
 TEST(DmaEngine, WaitAllReportsTheFirstFailureAndLaterTransfersStillRun) {
-  Memories mem(kSizes);
-  DmaEngine dma(mem);
-  mem.bytes(MemLevel::l2, 0, 1)[0] = std::byte{42};
-  const DmaTransfer bad{.src_level = MemLevel::l2,
-                        .src_offset = 40000,
-                        .dst_level = MemLevel::l1,
-                        .dst_offset = 0,
-                        .inner_bytes = 1};
-  const DmaTransfer good{.src_level = MemLevel::l2,
-                         .src_offset = 0,
-                         .dst_level = MemLevel::l1,
-                         .dst_offset = 5,
-                         .inner_bytes = 1};
-  const DmaId first = dma.issue(bad);
-  dma.issue(bad);
-  dma.issue(good);
-  const Error e = error_of([&] { dma.wait_all(); });
-  EXPECT_NE(std::string(e.what()).find("DMA transfer " + std::to_string(first.value)),
-            std::string::npos)
-      << e.what();
-  EXPECT_EQ(mem.bytes(MemLevel::l1, 5, 1)[0], std::byte{42});
-  EXPECT_NO_THROW(dma.wait_all());
-  EXPECT_EQ(dma.counters().total_transfers(), 1u);
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    Memories mem(kSizes);
+    DmaEngine dma(mem, options);
+    mem.bytes(MemLevel::l2, 0, 1)[0] = std::byte{42};
+    const DmaTransfer bad{.src_level = MemLevel::l2,
+                          .src_offset = 40000,
+                          .dst_level = MemLevel::l1,
+                          .dst_offset = 0,
+                          .inner_bytes = 1};
+    const DmaTransfer good{.src_level = MemLevel::l2,
+                           .src_offset = 0,
+                           .dst_level = MemLevel::l1,
+                           .dst_offset = 5,
+                           .inner_bytes = 1};
+    const DmaId first = dma.issue(bad);
+    dma.issue(bad);
+    dma.issue(good);
+    const Error e = error_of([&] { dma.wait_all(); });
+    EXPECT_NE(std::string(e.what()).find("DMA transfer " + std::to_string(first.value)),
+              std::string::npos)
+        << e.what();
+    EXPECT_EQ(mem.bytes(MemLevel::l1, 5, 1)[0], std::byte{42});
+    EXPECT_NO_THROW(dma.wait_all());
+    EXPECT_EQ(dma.counters().total_transfers(), 1u);
+  }
 }
 
 TEST(DmaEngine, WaitOnASpecificIdAndFifoCompletion) {
-  std::mt19937 rng(99);
-  Memories mem(kSizes);
-  fill_random(mem, rng);
-  Image expected = snapshot(mem);
-  DmaEngine dma(mem);
-  // A chain: L3 -> L2, then that L2 region -> L1. In-order completion makes
-  // the second see the first's data.
-  const DmaTransfer big{.src_level = MemLevel::l3,
-                        .src_offset = 0,
-                        .dst_level = MemLevel::l2,
-                        .dst_offset = 0,
-                        .inner_bytes = 256,
-                        .count_1 = 64,
-                        .src_stride_1 = 1024,
-                        .dst_stride_1 = 256};
-  const DmaTransfer chained{.src_level = MemLevel::l2,
-                            .src_offset = 256 * 63,
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    std::mt19937 rng(99);
+    Memories mem(kSizes);
+    fill_random(mem, rng);
+    Image expected = snapshot(mem);
+    DmaEngine dma(mem, options);
+    // A chain: L3 -> L2, then that L2 region -> L1. In-order completion makes
+    // the second see the first's data.
+    const DmaTransfer big{.src_level = MemLevel::l3,
+                          .src_offset = 0,
+                          .dst_level = MemLevel::l2,
+                          .dst_offset = 0,
+                          .inner_bytes = 256,
+                          .count_1 = 64,
+                          .src_stride_1 = 1024,
+                          .dst_stride_1 = 256};
+    const DmaTransfer chained{.src_level = MemLevel::l2,
+                              .src_offset = 256 * 63,
+                              .dst_level = MemLevel::l1,
+                              .dst_offset = 0,
+                              .inner_bytes = 256};
+    const DmaTransfer other{.src_level = MemLevel::l3,
+                            .src_offset = 60000,
                             .dst_level = MemLevel::l1,
-                            .dst_offset = 0,
-                            .inner_bytes = 256};
-  const DmaTransfer other{.src_level = MemLevel::l3,
-                          .src_offset = 60000,
-                          .dst_level = MemLevel::l1,
-                          .dst_offset = 4096,
-                          .inner_bytes = 100};
-  std::vector<DmaId> ids;
-  for (int i = 0; i < 10; ++i) ids.push_back(dma.issue(big));
-  const DmaId chain_id = dma.issue(chained);
-  const DmaId other_id = dma.issue(other);
-  for (int i = 0; i < 10; ++i) reference_copy(expected, big);
-  reference_copy(expected, chained);
-  EXPECT_LT(ids.front(), ids.back());
-  EXPECT_LT(ids.back(), chain_id);
-  dma.wait(chain_id);
-  for (DmaId id : ids) EXPECT_TRUE(dma.is_complete(id));
-  EXPECT_TRUE(dma.is_complete(chain_id));
-  // The chained transfer's bytes are final once its own wait returned.
-  const auto& l1 = expected[static_cast<size_t>(MemLevel::l1)];
-  auto actual = mem.bytes(MemLevel::l1, 0, 256);
-  for (size_t i = 0; i < 256; ++i) ASSERT_EQ(std::to_integer<uint8_t>(actual[i]), l1[i]) << i;
-  dma.wait(other_id);
-  reference_copy(expected, other);
-  expect_same(expected, mem);
-  // Earlier ids can still be waited on.
-  dma.wait(ids.front());
+                            .dst_offset = 4096,
+                            .inner_bytes = 100};
+    std::vector<DmaId> ids;
+    for (int i = 0; i < 10; ++i) ids.push_back(dma.issue(big));
+    const DmaId chain_id = dma.issue(chained);
+    const DmaId other_id = dma.issue(other);
+    for (int i = 0; i < 10; ++i) reference_copy(expected, big);
+    reference_copy(expected, chained);
+    EXPECT_LT(ids.front(), ids.back());
+    EXPECT_LT(ids.back(), chain_id);
+    dma.wait(chain_id);
+    for (DmaId id : ids) EXPECT_TRUE(dma.is_complete(id));
+    EXPECT_TRUE(dma.is_complete(chain_id));
+    // The chained transfer's bytes are final once its own wait returned.
+    const auto& l1 = expected[static_cast<size_t>(MemLevel::l1)];
+    auto actual = mem.bytes(MemLevel::l1, 0, 256);
+    for (size_t i = 0; i < 256; ++i) ASSERT_EQ(std::to_integer<uint8_t>(actual[i]), l1[i]) << i;
+    dma.wait(other_id);
+    reference_copy(expected, other);
+    expect_same(expected, mem);
+    // Earlier ids can still be waited on.
+    dma.wait(ids.front());
+  }
 }
 
 TEST(DmaEngine, WaitingOnAnIdNeverIssuedIsAnInternalError) {
@@ -371,68 +393,71 @@ TEST(DmaEngine, WaitingOnAnIdNeverIssuedIsAnInternalError) {
 }
 
 TEST(DmaEngine, OverlappingUseFromTheCluster) {
-  // Every core double-buffers its own L2 slice into its own L1 buffers: it
-  // issues chunk k + 1 before checking chunk k, and waits on its own ids
-  // while the other cores' transfers are in flight.
-  constexpr int kCores = 8, kChunks = 24;
-  constexpr uint32_t kChunkBytes = 96, kSliceBytes = kChunks * kChunkBytes;
-  for (int host : {1, 2, 8}) {
-    SCOPED_TRACE(std::to_string(host) + " host threads");
-    std::mt19937 rng(static_cast<uint32_t>(host));
-    Memories mem(kSizes);
-    fill_random(mem, rng);
-    const Image before = snapshot(mem);
-    DmaEngine dma(mem);
-    ClusterTeam team(kCores, host);
-    std::vector<int> mismatches(kCores, 0);
-    auto load = [&](int core, int chunk) {
-      return dma.issue({.src_level = MemLevel::l2,
-                        .src_offset = static_cast<uint32_t>(core) * kSliceBytes +
-                                      static_cast<uint32_t>(chunk) * kChunkBytes,
-                        .dst_level = MemLevel::l1,
-                        .dst_offset = static_cast<uint32_t>(core) * 2 * kChunkBytes +
-                                      static_cast<uint32_t>(chunk % 2) * kChunkBytes,
-                        .inner_bytes = kChunkBytes});
-    };
-    team.fork([&](int core) {
-      DmaId next = load(core, 0);
-      for (int chunk = 0; chunk < kChunks; ++chunk) {
-        const DmaId current = next;
-        dma.wait(current);
-        if (chunk + 1 < kChunks) next = load(core, chunk + 1);
-        const auto buffer = mem.bytes(MemLevel::l1,
-                                      static_cast<uint64_t>(core) * 2 * kChunkBytes +
-                                          static_cast<uint64_t>(chunk % 2) * kChunkBytes,
-                                      kChunkBytes);
-        const auto& l2 = before[static_cast<size_t>(MemLevel::l2)];
-        for (uint32_t i = 0; i < kChunkBytes; ++i) {
-          const uint64_t src = static_cast<uint64_t>(core) * kSliceBytes +
-                               static_cast<uint64_t>(chunk) * kChunkBytes + i;
-          if (std::to_integer<uint8_t>(buffer[i]) != l2[src])
-            ++mismatches[static_cast<size_t>(core)];
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    // Every core double-buffers its own L2 slice into its own L1 buffers: it
+    // issues chunk k + 1 before checking chunk k, and waits on its own ids
+    // while the other cores' transfers are in flight.
+    constexpr int kCores = 8, kChunks = 24;
+    constexpr uint32_t kChunkBytes = 96, kSliceBytes = kChunks * kChunkBytes;
+    for (int host : {1, 2, 8}) {
+      SCOPED_TRACE(std::to_string(host) + " host threads");
+      std::mt19937 rng(static_cast<uint32_t>(host));
+      Memories mem(kSizes);
+      fill_random(mem, rng);
+      const Image before = snapshot(mem);
+      DmaEngine dma(mem, options);
+      ClusterTeam team(kCores, host);
+      std::vector<int> mismatches(kCores, 0);
+      auto load = [&](int core, int chunk) {
+        return dma.issue({.src_level = MemLevel::l2,
+                          .src_offset = static_cast<uint32_t>(core) * kSliceBytes +
+                                        static_cast<uint32_t>(chunk) * kChunkBytes,
+                          .dst_level = MemLevel::l1,
+                          .dst_offset = static_cast<uint32_t>(core) * 2 * kChunkBytes +
+                                        static_cast<uint32_t>(chunk % 2) * kChunkBytes,
+                          .inner_bytes = kChunkBytes});
+      };
+      team.fork([&](int core) {
+        DmaId next = load(core, 0);
+        for (int chunk = 0; chunk < kChunks; ++chunk) {
+          const DmaId current = next;
+          dma.wait(current);
+          if (chunk + 1 < kChunks) next = load(core, chunk + 1);
+          const auto buffer = mem.bytes(MemLevel::l1,
+                                        static_cast<uint64_t>(core) * 2 * kChunkBytes +
+                                            static_cast<uint64_t>(chunk % 2) * kChunkBytes,
+                                        kChunkBytes);
+          const auto& l2 = before[static_cast<size_t>(MemLevel::l2)];
+          for (uint32_t i = 0; i < kChunkBytes; ++i) {
+            const uint64_t src = static_cast<uint64_t>(core) * kSliceBytes +
+                                 static_cast<uint64_t>(chunk) * kChunkBytes + i;
+            if (std::to_integer<uint8_t>(buffer[i]) != l2[src])
+              ++mismatches[static_cast<size_t>(core)];
+          }
+          // Write back a result through the DMA as well (L1 -> L3).
+          dma.wait(dma.issue({.src_level = MemLevel::l1,
+                              .src_offset = static_cast<uint32_t>(core) * 2 * kChunkBytes +
+                                            static_cast<uint32_t>(chunk % 2) * kChunkBytes,
+                              .dst_level = MemLevel::l3,
+                              .dst_offset = static_cast<uint32_t>(core) * kSliceBytes +
+                                            static_cast<uint32_t>(chunk) * kChunkBytes,
+                              .inner_bytes = kChunkBytes}));
         }
-        // Write back a result through the DMA as well (L1 -> L3).
-        dma.wait(dma.issue({.src_level = MemLevel::l1,
-                            .src_offset = static_cast<uint32_t>(core) * 2 * kChunkBytes +
-                                          static_cast<uint32_t>(chunk % 2) * kChunkBytes,
-                            .dst_level = MemLevel::l3,
-                            .dst_offset = static_cast<uint32_t>(core) * kSliceBytes +
-                                          static_cast<uint32_t>(chunk) * kChunkBytes,
-                            .inner_bytes = kChunkBytes}));
+      });
+      dma.wait_all();
+      for (int core = 0; core < kCores; ++core) EXPECT_EQ(mismatches[static_cast<size_t>(core)], 0);
+      // L3 now holds the eight L2 slices.
+      const auto l3 = mem.bytes(MemLevel::l3, 0, kCores * kSliceBytes);
+      const auto& l2 = before[static_cast<size_t>(MemLevel::l2)];
+      for (uint32_t i = 0; i < kCores * kSliceBytes; ++i) {
+        ASSERT_EQ(std::to_integer<uint8_t>(l3[i]), l2[i]) << i;
       }
-    });
-    dma.wait_all();
-    for (int core = 0; core < kCores; ++core) EXPECT_EQ(mismatches[static_cast<size_t>(core)], 0);
-    // L3 now holds the eight L2 slices.
-    const auto l3 = mem.bytes(MemLevel::l3, 0, kCores * kSliceBytes);
-    const auto& l2 = before[static_cast<size_t>(MemLevel::l2)];
-    for (uint32_t i = 0; i < kCores * kSliceBytes; ++i) {
-      ASSERT_EQ(std::to_integer<uint8_t>(l3[i]), l2[i]) << i;
+      const DmaCounters c = dma.counters();
+      EXPECT_EQ(c.bytes(MemLevel::l2, MemLevel::l1), uint64_t{kCores} * kSliceBytes);
+      EXPECT_EQ(c.bytes(MemLevel::l1, MemLevel::l3), uint64_t{kCores} * kSliceBytes);
+      EXPECT_EQ(c.transfers(MemLevel::l2, MemLevel::l1), uint64_t{kCores} * kChunks);
     }
-    const DmaCounters c = dma.counters();
-    EXPECT_EQ(c.bytes(MemLevel::l2, MemLevel::l1), uint64_t{kCores} * kSliceBytes);
-    EXPECT_EQ(c.bytes(MemLevel::l1, MemLevel::l3), uint64_t{kCores} * kSliceBytes);
-    EXPECT_EQ(c.transfers(MemLevel::l2, MemLevel::l1), uint64_t{kCores} * kChunks);
   }
 }
 
@@ -458,19 +483,88 @@ TEST(DmaEngine, TransfersIntoGuardZonesAreDetected) {
 }
 
 TEST(DmaEngine, DestructionFinishesQueuedTransfers) {
-  std::mt19937 rng(5);
+  for (const DmaOptions& options : kPerformers) {
+    SCOPED_TRACE(performer_name(options));
+    std::mt19937 rng(5);
+    Memories mem(kSizes);
+    fill_random(mem, rng);
+    Image expected = snapshot(mem);
+    {
+      DmaEngine dma(mem, options);
+      for (int i = 0; i < 200; ++i) {
+        const DmaTransfer t = random_transfer(rng, mem);
+        reference_copy(expected, t);
+        dma.issue(t);
+      }
+    }
+    expect_same(expected, mem);
+  }
+}
+
+TEST(DmaEngine, SmallTransfersWaitForTheirWaiterAndBatchesKeepIssueOrder) {
+  std::mt19937 rng(21);
   Memories mem(kSizes);
   fill_random(mem, rng);
   Image expected = snapshot(mem);
-  {
-    DmaEngine dma(mem);
-    for (int i = 0; i < 200; ++i) {
-      const DmaTransfer t = random_transfer(rng, mem);
-      reference_copy(expected, t);
-      dma.issue(t);
-    }
-  }
+  DmaEngine dma(mem);  // default: small transfers are left to the waiter
+  const DmaTransfer rows{.src_level = MemLevel::l2,
+                         .src_offset = 64,
+                         .dst_level = MemLevel::l1,
+                         .dst_offset = 0,
+                         .inner_bytes = 32,
+                         .count_1 = 4,
+                         .src_stride_1 = 100,
+                         .dst_stride_1 = 32};
+  // Reads what `rows` writes: only correct if performed after it.
+  const DmaTransfer back{.src_level = MemLevel::l1,
+                         .src_offset = 0,
+                         .dst_level = MemLevel::l3,
+                         .dst_offset = 512,
+                         .inner_bytes = 128};
+  EXPECT_EQ(dma.issue(std::span<const DmaTransfer>{}), DmaId{});
+  const DmaTransfer both[] = {rows, back};
+  const DmaId last = dma.issue(both);
+  EXPECT_EQ(last, DmaId{2});
+  // Asynchronous: issue() copied nothing, and no worker took them either.
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(dma.is_complete(DmaId{1}));
   expect_same(expected, mem);
+  reference_copy(expected, rows);
+  reference_copy(expected, back);
+  dma.wait(last);
+  EXPECT_TRUE(dma.is_complete(DmaId{1}));
+  expect_same(expected, mem);
+  EXPECT_EQ(dma.counters().total_transfers(), 2u);
+}
+
+TEST(DmaEngine, BigTransfersCompleteOnTheWorkerWithoutAWait) {
+  std::mt19937 rng(22);
+  Memories mem(kSizes);
+  fill_random(mem, rng);
+  Image expected = snapshot(mem);
+  DmaEngine dma(mem, DmaOptions{.worker_min_bytes = 4096});
+  const DmaTransfer small{.src_level = MemLevel::l3,
+                          .src_offset = 0,
+                          .dst_level = MemLevel::l2,
+                          .dst_offset = 0,
+                          .inner_bytes = 1000};
+  const DmaTransfer big{.src_level = MemLevel::l3,
+                        .src_offset = 1000,
+                        .dst_level = MemLevel::l2,
+                        .dst_offset = 8192,
+                        .inner_bytes = 3500};  // 4500 bytes outstanding: the worker's
+  dma.issue(small);
+  const DmaId id = dma.issue(big);
+  reference_copy(expected, small);
+  reference_copy(expected, big);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!dma.is_complete(id) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(dma.is_complete(id));
+  expect_same(expected, mem);
+  EXPECT_EQ(dma.counters().bytes(MemLevel::l3, MemLevel::l2), 4500u);
+  dma.wait(id);
 }
 
 }  // namespace

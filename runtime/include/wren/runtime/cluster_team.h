@@ -130,9 +130,9 @@ class ClusterTeam {
   std::atomic<uint64_t> forks_{0};
   std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
 
-  std::atomic<int> remaining_{0};   // fork(): cores still running
-  std::atomic<int> next_core_{0};   // fork_independent(): next core id to claim
-  CoreSlot joiner_;                 // the caller waiting for a join (mutex, cv, sleeping)
+  std::atomic<int> remaining_{0};  // fork(): cores still running
+  std::atomic<int> next_core_{0};  // fork_independent(): next core id to claim
+  CoreSlot joiner_;                // the caller waiting for a join (mutex, cv, sleeping)
 
   std::atomic<int> arrived_{0};  // cores waiting in the current barrier
 
