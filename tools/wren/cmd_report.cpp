@@ -7,7 +7,6 @@
 #include <string>
 
 #include "commands.h"
-#include "wren/backend/post_nodes.h"
 #include "wren/backend/report.h"
 #include "wren/base/error.h"
 #include "wren/schema/plan_reader.h"
@@ -26,7 +25,6 @@ void run_report(const ReportOptions& o) {
   const backend::Report report = backend::make_report(*plan.plan());
   if (o.format == "table") {
     fmt::print("{}", backend::format_report_table(report));
-    fmt::print("{}", backend::format_post_nodes(*plan.plan()));
   } else if (o.format == "json") {
     fmt::print("{}", backend::format_report_json(report));
   } else if (o.format == "csv") {

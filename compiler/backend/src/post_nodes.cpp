@@ -188,12 +188,11 @@ std::string describe(const fb::PostNode& n) {
 
 }  // namespace
 
-std::string format_post_nodes(const fb::Plan& plan) {
-  if (plan.post_nodes() == nullptr || plan.post_nodes()->size() == 0) return "";
-  std::string out =
-      fmt::format("post nodes (default mode {}):\n", fb::EnumNamePerceptionMode(plan.post_mode()));
+std::vector<PostNodeSummary> summarize_post_nodes(const fb::Plan& plan) {
+  std::vector<PostNodeSummary> out;
+  if (plan.post_nodes() == nullptr) return out;
   for (const fb::PostNode* n : *plan.post_nodes()) {
-    out += fmt::format("  {:<17} {}\n", n->kind() ? n->kind()->str() : "?", describe(*n));
+    out.push_back({n->kind() ? n->kind()->str() : "?", describe(*n)});
   }
   return out;
 }

@@ -102,6 +102,8 @@ Report make_report(const fb::Plan& plan) {
   t.l2_peak_bytes = plan.l2_peak_bytes();
   t.l3_bytes = plan.l3_bytes();
   t.weight_bytes = plan.weights_bytes();
+  r.post_nodes = summarize_post_nodes(plan);
+  if (!r.post_nodes.empty()) r.post_mode = fb::EnumNamePerceptionMode(plan.post_mode());
   return r;
 }
 
@@ -131,6 +133,11 @@ std::string format_report_table(const Report& r) {
       "{} tiles\n",
       t.l1_peak_bytes, t.l2_peak_bytes, t.l3_bytes, t.weight_bytes, t.dma_l2_to_l1_bytes,
       t.dma_l1_to_l2_bytes, t.dma_l3_to_l2_bytes, t.tiles);
+  if (!r.post_nodes.empty()) {
+    s += fmt::format("post nodes (default mode {}):\n", r.post_mode);
+    for (const PostNodeSummary& n : r.post_nodes)
+      s += fmt::format("  {:<17} {}\n", n.kind, n.parameters);
+  }
   return s;
 }
 
@@ -176,6 +183,10 @@ std::string format_report_json(const Report& r) {
                 {"dma_l2_to_l1_bytes", t.dma_l2_to_l1_bytes},
                 {"dma_l1_to_l2_bytes", t.dma_l1_to_l2_bytes},
                 {"dma_l3_to_l2_bytes", t.dma_l3_to_l2_bytes}};
+  j["post_mode"] = r.post_mode;
+  j["post_nodes"] = nlohmann::ordered_json::array();
+  for (const PostNodeSummary& n : r.post_nodes)
+    j["post_nodes"].push_back({{"kind", n.kind}, {"parameters", n.parameters}});
   return j.dump(2) + "\n";
 }
 

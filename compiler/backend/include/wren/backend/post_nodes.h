@@ -40,8 +40,12 @@ std::vector<uint8_t> with_post_nodes(std::span<const uint8_t> plan_bytes,
                                      const perception::PerceptionParams& params,
                                      std::string_view fusion_table_source);
 
-// One line per post node with its parameters, for `wren report` ("" when
-// the plan has none). Reads the stored fields as they are (no validation).
-std::string format_post_nodes(const fb::Plan& plan);
+// A post node as `wren report` shows it: its kind and its parameters on
+// one line. Reads the stored fields as they are (no validation).
+struct PostNodeSummary {
+  std::string kind;
+  std::string parameters;
+};
+std::vector<PostNodeSummary> summarize_post_nodes(const fb::Plan& plan);
 
 }  // namespace wren::backend

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "wren/backend/post_nodes.h"
 #include "wren/schema/plan_generated.h"
 
 namespace wren::backend {
@@ -42,12 +43,15 @@ struct Report {
   std::string model, target;
   std::vector<LayerReport> layers;
   ReportTotals total;
+  std::string post_mode;                    // "" without post nodes
+  std::vector<PostNodeSummary> post_nodes;  // perception chain, in order
 };
 
 Report make_report(const fb::Plan& plan);
 
 std::string format_report_table(const Report& r);
-std::string format_report_json(const Report& r);  // keys: model, target, layers[], total{...}
+std::string format_report_json(const Report& r);  // keys: model, target, layers[], total{...},
+                                                  // post_mode, post_nodes[{kind, parameters}]
 std::string format_report_csv(const Report& r);   // one row per layer, then a "total" row
 
 // PNG: per-layer compute vs DMA cycles (bars) above the L2 memory map over
