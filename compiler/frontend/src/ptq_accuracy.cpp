@@ -59,16 +59,23 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
                               const ir::TensorData& quantized, double scale) {
-  if (static_cast<long long>(reference.size()) != quantized.elements()) {
+  std::vector<int32_t> values(static_cast<std::size_t>(quantized.elements()));
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = quantized.at(i);
+  add_layer(name, reference, values, scale);
+}
+
+void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
+                              std::span<const int32_t> quantized, double scale) {
+  if (reference.size() != quantized.size()) {
     fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {}", name,
-         reference.size(), quantized.elements());
+         reference.size(), quantized.size());
   }
   auto it =
       std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
   if (it == layers_.end()) it = layers_.insert(layers_.end(), Layer{name, 0.0, 0.0});
   for (std::size_t i = 0; i < reference.size(); ++i) {
     const double r = reference[i];
-    const double e = r - quantized.at(i) * scale;
+    const double e = r - quantized[i] * scale;
     it->signal += r * r;
     it->noise += e * e;
   }

@@ -60,6 +60,9 @@ class AccuracyMeter {
   // quantized = integer * scale.
   void add_layer(const std::string& name, std::span<const float> reference,
                  const ir::TensorData& quantized, double scale);
+  // The same with the layer's integers as the plan runtime returns them.
+  void add_layer(const std::string& name, std::span<const float> reference,
+                 std::span<const int32_t> quantized, double scale);
   AccuracyReport report() const;
 
  private:
