@@ -92,12 +92,13 @@ void bench_reference(benchmark::State& state, Conv2dParams p) {
   set_counters(state, p);
 }
 
-void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores, bool threads) {
+void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores, bool threads,
+                   Isa isa) {
   Buffers b(p);
   const std::size_t scratch_bytes = conv2d_im2col_scratch_bytes(p);
   std::vector<std::vector<std::byte>> scratch(cores, std::vector<std::byte>(scratch_bytes));
   const Conv2dData d = b.data();
-  auto run_core = [&](int core) { fn(KernelCtx{core, cores, scratch[core]}, p, d); };
+  auto run_core = [&](int core) { fn(KernelCtx{core, cores, scratch[core], isa}, p, d); };
   testing::HostPool team(cores);
   const std::function<void(int)> job = run_core;
   for (auto _ : state) {
@@ -130,15 +131,19 @@ void register_all() {
         ->UseRealTime();
     for (const VariantFn& v : variants) {
       if (v.id == KernelId::conv2d_pointwise_howo && !is_pointwise(layer.p)) continue;
-      for (int cores : {1, 2, 8}) {
-        for (bool threads : {false, true}) {
-          if (cores == 1 && threads) continue;
-          const std::string name = base + "/" + std::string(kernel_name(v.id)) +
-                                   "/cores:" + std::to_string(cores) +
-                                   (threads ? "/threads" : "/serial");
-          benchmark::RegisterBenchmark(name.c_str(), bench_variant, layer.p, v.fn, cores, threads)
-              ->Unit(benchmark::kMillisecond)
-              ->UseRealTime();
+      for (Isa isa : kAllIsas) {
+        if (!isa_supported(isa)) continue;
+        for (int cores : {1, 2, 8}) {
+          for (bool threads : {false, true}) {
+            if (cores == 1 && threads) continue;
+            const std::string name = base + "/" + std::string(kernel_name(v.id)) + "/" +
+                                     isa_name(isa) + "/cores:" + std::to_string(cores) +
+                                     (threads ? "/threads" : "/serial");
+            benchmark::RegisterBenchmark(name.c_str(), bench_variant, layer.p, v.fn, cores, threads,
+                                         isa)
+                ->Unit(benchmark::kMillisecond)
+                ->UseRealTime();
+          }
         }
       }
     }

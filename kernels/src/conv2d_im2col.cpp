@@ -56,11 +56,11 @@ class Im2colColumns {
                      static_cast<std::size_t>(g) * in_cg;
       if (p_.groups == 1) {
         // Consecutive pixels of one group-less row are contiguous in HWC.
-        std::memcpy(dst + static_cast<std::size_t>(kx_lo) * in_cg, src,
-                    static_cast<std::size_t>(kx_hi - kx_lo) * in_cg * sizeof(T));
+        detail::copy_bytes(dst + static_cast<std::size_t>(kx_lo) * in_cg, src,
+                           static_cast<std::size_t>(kx_hi - kx_lo) * in_cg * sizeof(T));
       } else {
         for (int kx = kx_lo; kx < kx_hi; ++kx) {
-          std::memcpy(dst + static_cast<std::size_t>(kx) * in_cg, src, in_cg * sizeof(T));
+          detail::copy_bytes(dst + static_cast<std::size_t>(kx) * in_cg, src, in_cg * sizeof(T));
           src += p_.in_c;
         }
       }

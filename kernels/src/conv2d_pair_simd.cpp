@@ -64,20 +64,29 @@ __attribute__((target(WREN_TARGET_AVX2), always_inline)) inline void dot_avx2(
         acc[p * NC + c] = _mm256_add_epi32(acc[p * NC + c], _mm256_madd_epi16(xv[p], wv));
     }
   }
-  if (k < k_len) {
-    const std::size_t rem = static_cast<std::size_t>(k_len - k);
-    alignas(16) T xt[NP][16] = {};
-    alignas(16) int8_t wt[NC][16] = {};
+  if (k == k_len) return;
+  if (k_len >= 16) {
+    // The last 16 bytes of the column, of which the first 16 - rem were
+    // already counted: their inputs are zeroed (no read outside the column).
+    const int rem = k_len - k;
+    const __m256i lane = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m256i keep =
+        _mm256_cmpgt_epi16(lane, _mm256_set1_epi16(static_cast<int16_t>(15 - rem)));
     __m256i xv[NP];
-    for (int p = 0; p < NP; ++p) {
-      std::memcpy(xt[p], x[p] + k, rem * sizeof(T));
-      xv[p] = widen16(xt[p]);
-    }
+    for (int p = 0; p < NP; ++p) xv[p] = _mm256_and_si256(widen16(x[p] + k_len - 16), keep);
     for (int c = 0; c < NC; ++c) {
-      std::memcpy(wt[c], w[c] + k, rem);
-      const __m256i wv = widen16(wt[c]);
+      const __m256i wv = widen16(w[c] + k_len - 16);
       for (int p = 0; p < NP; ++p)
         acc[p * NC + c] = _mm256_add_epi32(acc[p * NC + c], _mm256_madd_epi16(xv[p], wv));
+    }
+  } else {
+    // Columns shorter than one vector: scalar products into lane 0.
+    for (int p = 0; p < NP; ++p) {
+      for (int c = 0; c < NC; ++c) {
+        int32_t sum = 0;
+        for (int i = 0; i < k_len; ++i) sum += int32_t{x[p][i]} * w[c][i];
+        acc[p * NC + c] = _mm256_setr_epi32(sum, 0, 0, 0, 0, 0, 0, 0);
+      }
     }
   }
 }

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "wren/kernels/requant.h"
@@ -79,6 +80,28 @@ void with_output_store(DType t, const RequantView& rq, void* out, Fn&& fn) {
     case DType::i32: fn(TypedStore<DType::i32>{rq, out}); break;
     case DType::i8: fn(TypedStore<DType::i8>{rq, out}); break;
     default: fn(TypedStore<DType::u8>{rq, out}); break;
+  }
+}
+
+// memcpy of short runs (im2col rows of a few bytes) without a libc call:
+// 16-, 8- or 4-byte moves, the last one overlapping; long runs use memcpy.
+inline void copy_bytes(void* dst, const void* src, std::size_t n) {
+  auto* d = static_cast<unsigned char*>(dst);
+  const auto* s = static_cast<const unsigned char*>(src);
+  if (n > 256) {
+    std::memcpy(d, s, n);
+  } else if (n >= 16) {
+    std::size_t i = 0;
+    for (; i + 16 <= n; i += 16) std::memcpy(d + i, s + i, 16);
+    if (i < n) std::memcpy(d + n - 16, s + n - 16, 16);
+  } else if (n >= 8) {
+    std::memcpy(d, s, 8);
+    std::memcpy(d + n - 8, s + n - 8, 8);
+  } else if (n >= 4) {
+    std::memcpy(d, s, 4);
+    std::memcpy(d + n - 4, s + n - 4, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) d[i] = s[i];
   }
 }
 
