@@ -1,11 +1,16 @@
 // Convolution throughput on the PULP-Dronet layer shapes, in MAC/s, for the
-// reference and each optimised variant at several core counts. "threads"
+// reference, each cluster variant at every SIMD level and several core
+// counts, and the host convolution of `fast` mode at every level; the
+// counter x_ref is the speed-up over conv2d_ref on the same layer (the
+// reference is timed once per layer at start-up). "threads"
 // runs every core's share on its own thread of a persistent host team (the
 // host has fewer cores than the cluster, so this shows the split's overhead
 // and balance, not GAP8 speed); "serial" runs all shares one after the other
 // on one thread.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -15,6 +20,7 @@
 
 #include "host_pool.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/host/conv2d_host.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/select.h"
 
@@ -76,6 +82,26 @@ struct Buffers {
 
 using ConvFn = void (*)(const KernelCtx&, const Conv2dParams&, const Conv2dData&);
 
+// Best of three runs of conv2d_ref, in seconds.
+double reference_seconds(const Conv2dParams& p) {
+  Buffers b(p);
+  double best = 1e9;
+  for (int i = 0; i < 3; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    conv2d_ref(p, b.data());
+    benchmark::DoNotOptimize(b.out.data());
+    best = std::min(best,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+// x_ref = reference time / time per iteration (a rate of ref_seconds per iteration).
+void set_ratio(benchmark::State& state, double ref_seconds) {
+  state.counters["x_ref"] = benchmark::Counter(
+      ref_seconds * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void set_counters(benchmark::State& state, const Conv2dParams& p) {
   state.counters["MAC/s"] = benchmark::Counter(static_cast<double>(p.macs()) * state.iterations(),
                                                benchmark::Counter::kIsRate);
@@ -92,8 +118,23 @@ void bench_reference(benchmark::State& state, Conv2dParams p) {
   set_counters(state, p);
 }
 
+// fast mode: the packed host convolution on one thread.
+void bench_host(benchmark::State& state, Conv2dParams p, Isa isa, double ref_seconds) {
+  Buffers b(p);
+  const host::PackedConv2d packed = host::pack_conv2d(p, b.w.data(), isa);
+  std::vector<std::byte> scratch(host::host_conv2d_scratch_bytes(packed));
+  const Conv2dData d = b.data();
+  for (auto _ : state) {
+    host::host_conv2d(KernelCtx{0, 1, scratch}, packed, d);
+    benchmark::DoNotOptimize(b.out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p);
+  set_ratio(state, ref_seconds);
+}
+
 void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores, bool threads,
-                   Isa isa) {
+                   Isa isa, double ref_seconds) {
   Buffers b(p);
   const std::size_t scratch_bytes = conv2d_im2col_scratch_bytes(p);
   std::vector<std::vector<std::byte>> scratch(cores, std::vector<std::byte>(scratch_bytes));
@@ -111,6 +152,7 @@ void bench_variant(benchmark::State& state, Conv2dParams p, ConvFn fn, int cores
     benchmark::ClobberMemory();
   }
   set_counters(state, p);
+  set_ratio(state, ref_seconds);
 }
 
 struct VariantFn {
@@ -126,6 +168,14 @@ void register_all() {
   };
   for (const Layer& layer : dronet_layers()) {
     const std::string base = layer.name;
+    const double ref_seconds = reference_seconds(layer.p);
+    for (Isa isa : kAllIsas) {
+      if (!isa_supported(isa)) continue;
+      const std::string name = base + "/host_conv2d/" + isa_name(isa);
+      benchmark::RegisterBenchmark(name.c_str(), bench_host, layer.p, isa, ref_seconds)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
     benchmark::RegisterBenchmark((base + "/conv2d_ref").c_str(), bench_reference, layer.p)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
@@ -140,7 +190,7 @@ void register_all() {
                                      isa_name(isa) + "/cores:" + std::to_string(cores) +
                                      (threads ? "/threads" : "/serial");
             benchmark::RegisterBenchmark(name.c_str(), bench_variant, layer.p, v.fn, cores, threads,
-                                         isa)
+                                         isa, ref_seconds)
                 ->Unit(benchmark::kMillisecond)
                 ->UseRealTime();
           }

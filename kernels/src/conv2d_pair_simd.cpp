@@ -13,7 +13,9 @@
 
 // GCC 12 reports its own _mm512_undefined_* placeholders inside the
 // intrinsics as maybe-uninitialized (GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace wren::kernels::detail {
 namespace {

@@ -105,42 +105,57 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void dot_block_vnni(const
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-// Epilogue of 16 channels [o, o + n) of one pixel, AVX-512: the same
-// integer steps as the scalar epilogue (int64 requantize, clamp to [lo, hi],
-// saturate to the storage type).
-__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store16_avx512(
-    const int32_t* acc, const int32_t* correction, const int32_t* acc_in, const RequantView& rq,
-    DType type, void* out, std::size_t index, int o, int n) {
-  const __mmask16 m16 = static_cast<__mmask16>((1u << n) - 1u);
-  __m512i v = _mm512_loadu_si512(acc);
-  if (correction) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, correction + o));
-  if (acc_in) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, acc_in + index));
-  if (type == DType::i32) {
-    _mm512_mask_storeu_epi32(static_cast<int32_t*>(out) + index, m16, v);
-    return;
-  }
-  const __m512i lo = _mm512_set1_epi64(rq.lo), hi = _mm512_set1_epi64(rq.hi);
-  const __m128i shift = _mm_cvtsi32_si128(rq.shift);
-  __m256i half[2];
-  for (int h = 0; h < 2; ++h) {
-    const int first = h * 8;
-    const __mmask8 m8 =
-        static_cast<__mmask8>(n > first ? ((1u << std::min(8, n - first)) - 1u) : 0u);
-    const __m512i x =
-        _mm512_cvtepi32_epi64(h == 0 ? _mm512_castsi512_si256(v) : _mm512_extracti64x4_epi64(v, 1));
-    const __m512i mul = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.mul + o + first)
-                                       : _mm512_set1_epi64(rq.mul[0]);
-    const __m512i add = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.add + o + first)
-                                       : _mm512_set1_epi64(rq.add[0]);
-    __m512i y = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(x, mul), add), shift);
-    y = _mm512_min_epi64(_mm512_max_epi64(y, lo), hi);
-    half[h] = _mm512_cvtepi64_epi32(y);
-  }
-  __m512i r = _mm512_inserti64x4(_mm512_castsi256_si512(half[0]), half[1], 1);
+// Epilogue of channels [o_begin, o_end) of pixels 0..n_pix-1 of a block,
+// AVX-512, 16 channels at a time with their requant parameters loaded once
+// for all pixels: the same integer steps as the scalar epilogue (offset
+// correction and partial sums added modulo 2^32, then (acc * mul + add) >>
+// shift in int64 -- |mul| < 2^31, so the signed 32x32->64 multiply is exact
+// -- then the clamp to [lo, hi] saturated to the storage type, which equals
+// clamping and then saturating).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void store_block_avx512(
+    const Acc& acc, int n_pix, int o_begin, int o_end, const int32_t* correction,
+    const int32_t* acc_in, const RequantView& rq, DType type, void* out, std::size_t base,
+    std::size_t pixel_stride) {
   const bool is_u8 = type == DType::u8;
-  r = _mm512_min_epi32(_mm512_max_epi32(r, _mm512_set1_epi32(is_u8 ? 0 : -128)),
-                       _mm512_set1_epi32(is_u8 ? 255 : 127));
-  _mm_mask_storeu_epi8(static_cast<uint8_t*>(out) + index, m16, _mm512_cvtepi32_epi8(r));
+  const int32_t tmin = is_u8 ? 0 : -128, tmax = is_u8 ? 255 : 127;
+  const __m512i lo = _mm512_set1_epi64(std::clamp(rq.lo, tmin, tmax));
+  const __m512i hi = _mm512_set1_epi64(std::clamp(rq.hi, tmin, tmax));
+  const __m128i shift = _mm_cvtsi32_si128(rq.shift);
+  for (int o = o_begin; o < o_end; o += kLanes) {
+    const int n = std::min(kLanes, o_end - o);
+    const __mmask16 m16 = static_cast<__mmask16>((1u << n) - 1u);
+    const __m512i corr =
+        correction ? _mm512_maskz_loadu_epi32(m16, correction + o) : _mm512_setzero_si512();
+    __m512i mul[2] = {}, add[2] = {};
+    for (int h = 0; h < 2 && type != DType::i32; ++h) {
+      const int first = h * 8;
+      const __mmask8 m8 =
+          static_cast<__mmask8>(n > first ? ((1u << std::min(8, n - first)) - 1u) : 0u);
+      mul[h] = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.mul + o + first)
+                              : _mm512_set1_epi64(rq.mul[0]);
+      add[h] = rq.per_channel ? _mm512_maskz_loadu_epi64(m8, rq.add + o + first)
+                              : _mm512_set1_epi64(rq.add[0]);
+    }
+    for (int q = 0; q < n_pix; ++q) {
+      const std::size_t index = base + static_cast<std::size_t>(q) * pixel_stride + o;
+      __m512i v = _mm512_add_epi32(_mm512_loadu_si512(&acc.v[q][o - o_begin]), corr);
+      if (acc_in) v = _mm512_add_epi32(v, _mm512_maskz_loadu_epi32(m16, acc_in + index));
+      if (type == DType::i32) {
+        _mm512_mask_storeu_epi32(static_cast<int32_t*>(out) + index, m16, v);
+        continue;
+      }
+      __m128i bytes[2];
+      for (int h = 0; h < 2; ++h) {
+        const __m512i x = _mm512_cvtepi32_epi64(h == 0 ? _mm512_castsi512_si256(v)
+                                                       : _mm512_extracti64x4_epi64(v, 1));
+        __m512i y = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mul_epi32(x, mul[h]), add[h]), shift);
+        y = _mm512_min_epi64(_mm512_max_epi64(y, lo), hi);
+        bytes[h] = _mm512_cvtepi64_epi8(y);
+      }
+      _mm_mask_storeu_epi8(static_cast<uint8_t*>(out) + index, m16,
+                           _mm_unpacklo_epi64(bytes[0], bytes[1]));
+    }
+  }
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -187,16 +202,14 @@ void unfold_pixel(const PackedConv2d& pk, const T* in, int oy, int ox, uint8_t* 
       uint8_t* out = dst + lead;
       if constexpr (is_signed) {
         for (std::size_t i = 0; i < body; ++i) out[i] = static_cast<uint8_t>(src[i]) ^ 0x80;
-      } else if (body < 32) {
-        for (std::size_t i = 0; i < body; ++i) out[i] = src[i];  // no libc call for short rows
       } else {
-        std::memcpy(out, src, body);
+        detail::copy_bytes(out, src, body);  // no libc call for short rows
       }
       if (lead + body < row_bytes) std::memset(out + body, pad, row_bytes - lead - body);
     }
     dst += row_bytes;
   }
-  std::memset(dst, 0, static_cast<std::size_t>(pk.k4 - pk.k));
+  // dst[k, k4) stays 0 from run_rows' initial clear: nothing writes there.
 }
 
 template <class T>
@@ -222,14 +235,10 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
         const int o_begin = b * kLanes;
         const int o_end = std::min(p.out_c, (b + blocks) * kLanes);
         if (pk.isa == Isa::avx512_vnni) {
-          for (int q = 0; q < n_pix; ++q) {
-            const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox0 + q) * p.out_c;
-            for (int o = o_begin; o < o_end; o += kLanes) {
-              store16_avx512(&acc.v[q][o - o_begin], offset ? pk.offset_correction.data() : nullptr,
-                             d.acc_in, d.rq, p.out_type, d.out, base + o, o,
-                             std::min(kLanes, o_end - o));
-            }
-          }
+          store_block_avx512(
+              acc, n_pix, o_begin, o_end, offset ? pk.offset_correction.data() : nullptr, d.acc_in,
+              d.rq, p.out_type, d.out, (static_cast<std::size_t>(oy) * p.out_w + ox0) * p.out_c,
+              static_cast<std::size_t>(p.out_c));
           continue;
         }
         for (int q = 0; q < n_pix; ++q) {
@@ -280,16 +289,28 @@ PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa 
     pk.offset_correction[static_cast<std::size_t>(o)] =
         static_cast<int32_t>(0u - static_cast<uint32_t>(sum) * 128u);
   }
+  if (isa == Isa::avx2) {
+    pk.weights_ohwi.assign(weights_ohwi, weights_ohwi + static_cast<std::size_t>(p.out_c) * pk.k);
+  }
   return pk;
 }
 
 std::size_t host_conv2d_scratch_bytes(const PackedConv2d& packed) {
-  return (col_bytes(packed) + 63) / 64 * 64;
+  const std::size_t bytes =
+      packed.isa == Isa::avx2 ? conv2d_im2col_scratch_bytes(packed.params) : col_bytes(packed);
+  return (bytes + 63) / 64 * 64;
 }
 
 void host_conv2d(const KernelCtx& ctx, const PackedConv2d& packed, const Conv2dData& d) {
   const Range rows = split_range(packed.params.out_h, ctx.core_id, ctx.num_cores);
   if (rows.empty()) return;
+  if (packed.isa == Isa::avx2) {
+    Conv2dData original = d;
+    original.weights = packed.weights_ohwi.data();
+    conv2d_im2col_ho(KernelCtx{ctx.core_id, ctx.num_cores, ctx.scratch, Isa::avx2}, packed.params,
+                     original);
+    return;
+  }
   detail::with_input_type(packed.params.in_type,
                           [&]<class T>() { run_rows<T>(ctx, packed, d, rows); });
 }

@@ -16,6 +16,11 @@
 // exact in int32 (validate_conv2d bounds the window), so every ISA gives the
 // reference's bits; requantization is kernels::requantize, then the
 // saturating store of conv2d_ref.
+//
+// Without VNNI (Isa::avx2) the same row split runs the cluster kernel
+// conv2d_im2col_ho at its AVX2 level (int16-widened vpmaddwd on the
+// original O-H-W-I weights, two im2col columns per core): GCC does not
+// vectorise the packed loop well without vpdpbusd.
 #pragma once
 
 #include <cstddef>
@@ -45,6 +50,7 @@ struct PackedConv2d {
   std::vector<int8_t> weights;             // [oc_pad / 16][k4 / 4][16][4], zero padded
   std::vector<int32_t> weight_sums;        // per output channel
   std::vector<int32_t> offset_correction;  // -128 * weight_sums (mod 2^32), for int8 inputs
+  std::vector<int8_t> weights_ohwi;        // Isa::avx2 only: a copy of the original weights
 };
 
 // Throws Error(internal) when `p` is not supported or `isa` is not available.
