@@ -155,6 +155,10 @@ void ClusterTeam::fork(CoreFunction fn) {
 }
 
 void ClusterTeam::fork_independent(CoreFunction fn) {
+  fork_independent(fn, host_threads_);
+}
+
+void ClusterTeam::fork_independent(CoreFunction fn, int max_host_threads) {
   check_not_nested("fork_independent");
   std::lock_guard serial(caller_mutex_);
   // This thread runs cores too, so it counts as forked.
@@ -168,7 +172,7 @@ void ClusterTeam::fork_independent(CoreFunction fn) {
   job_ = &fn;
   errors_.fill(nullptr);
   next_core_.store(1);  // core 0 is this thread's
-  const int runners = host_threads_ - 1;
+  const int runners = std::clamp(max_host_threads, 1, host_threads_) - 1;
   for (int r = 0; r < runners; ++r) {
     CoreSlot& slot = slots_[static_cast<size_t>(r)];
     slot.offer.store(kOffered);  // publishes job_, errors_ and next_core_

@@ -44,6 +44,29 @@ void read_tensor(const std::byte* l2, const BoundTensor& t, int32_t* out) {
   for (std::size_t i = 0; i < n; ++i) out[i] = element(l2 + t.offset, t.dtype, i);
 }
 
+// Kernels with less work than this run on the calling thread alone: waking
+// a host thread costs more (5-50 us on a small VM) than it saves.
+constexpr uint64_t kParallelMinOps = 128 * 1024;
+
+// Work of one kernel call in multiply-accumulates or their equivalent (an
+// add element costs about 4, measured on the host kernels).
+uint64_t work_ops(const KernelParams& params) {
+  if (const auto* c = std::get_if<kernels::Conv2dParams>(&params))
+    return static_cast<uint64_t>(c->macs());
+  if (const auto* p = std::get_if<kernels::Pool2dParams>(&params)) {
+    return uint64_t{static_cast<uint32_t>(p->out_h)} * static_cast<uint32_t>(p->out_w) *
+           static_cast<uint32_t>(p->c) * static_cast<uint32_t>(p->k_h * p->k_w);
+  }
+  if (const auto* a = std::get_if<kernels::AddParams>(&params))
+    return 4 * uint64_t{static_cast<uint32_t>(a->pixels)} * static_cast<uint32_t>(a->c);
+  const auto& l = std::get<kernels::LinearParams>(params);
+  return uint64_t{static_cast<uint32_t>(l.in_features)} * static_cast<uint32_t>(l.out_features);
+}
+
+int threads_for(const ClusterTeam& team, const KernelParams& params) {
+  return work_ops(params) >= kParallelMinOps ? team.host_threads() : 1;
+}
+
 int fast_threads(int requested) {
   if (requested > 0) return std::min(requested, ClusterTeam::kMaxCores);
   const unsigned hw = std::thread::hardware_concurrency();
@@ -90,6 +113,11 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
                 bound_.weights.data() + s.blob_offset, s.bytes);
   }
 
+  isa_ = options_.isa.value_or(host::best_isa());
+  if (!host::isa_supported(isa_)) {
+    fail(ErrorCode::invalid_config, "executor: ISA {} is not supported by this CPU",
+         host::isa_name(isa_));
+  }
   if (emulate) {
     team_ = std::make_unique<ClusterTeam>(options_.cores, options_.host_threads);
     dma_ = std::make_unique<DmaEngine>(memories_);
@@ -97,11 +125,6 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
   } else {
     const int threads = fast_threads(options_.host_threads);
     team_ = std::make_unique<ClusterTeam>(threads, threads);
-    isa_ = options_.isa.value_or(host::best_isa());
-    if (!host::isa_supported(isa_)) {
-      fail(ErrorCode::invalid_config, "executor: ISA {} is not supported by this CPU",
-           host::isa_name(isa_));
-    }
     fast_.resize(bound_.nodes.size());
     for (std::size_t i = 0; i < bound_.nodes.size(); ++i) {
       const BoundNode& node = bound_.nodes[i];
@@ -271,6 +294,7 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
   };
   ClusterTeam& team = *team_;
   const int cores = team.num_cores();
+  const int threads = threads_for(team, tile.params);
   switch (node.op) {
     case kernels::OpKind::conv2d: {
       const auto& p = std::get<kernels::Conv2dParams>(tile.params);
@@ -283,22 +307,28 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       d.rq = requant();
       const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
       const BoundBuffer& scratch = tile.buffer(BufferKind::im2col);
-      team.fork_independent([&](int core) {
-        kernels::KernelCtx ctx{core, cores, {}};
-        if (scratch.present) {
-          ctx.scratch = {
-              l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
-              scratch.bytes_per_core};
-        }
-        fn(ctx, p, d);
-      });
+      team.fork_independent(
+          [&](int core) {
+            kernels::KernelCtx ctx{core, cores, {}, isa_};
+            if (scratch.present) {
+              ctx.scratch = {
+                  l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
+                  scratch.bytes_per_core};
+            }
+            fn(ctx, p, d);
+          },
+          threads);
       break;
     }
     case kernels::OpKind::maxpool: {
       const auto& p = std::get<kernels::Pool2dParams>(tile.params);
       const void* in = at(BufferKind::input);
       void* out = at(BufferKind::output);
-      team.fork_independent([&](int core) { kernels::maxpool_ho({core, cores, {}}, p, in, out); });
+      team.fork_independent(
+          [&](int core) {
+            kernels::maxpool_ho({core, cores, {}, isa_}, p, in, out);
+          },
+          threads);
       break;
     }
     case kernels::OpKind::avgpool: {
@@ -306,9 +336,11 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const kernels::RequantView rq = requant();
       const void* in = at(BufferKind::input);
       void* out = at(BufferKind::output);
-      team.fork_independent([&](int core) {
-        kernels::avgpool_ho({core, cores, {}}, p, rq, in, out);
-      });
+      team.fork_independent(
+          [&](int core) {
+            kernels::avgpool_ho({core, cores, {}, isa_}, p, rq, in, out);
+          },
+          threads);
       break;
     }
     case kernels::OpKind::add: {
@@ -316,9 +348,11 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       const void* in1 = at(BufferKind::input);
       const void* in2 = at(BufferKind::input2);
       void* out = at(BufferKind::output);
-      team.fork_independent([&](int core) {
-        kernels::add_howo({core, cores, {}}, p, in1, in2, out);
-      });
+      team.fork_independent(
+          [&](int core) {
+            kernels::add_howo({core, cores, {}, isa_}, p, in1, in2, out);
+          },
+          threads);
       break;
     }
     case kernels::OpKind::linear: {
@@ -329,7 +363,11 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       d.bias = reinterpret_cast<const int32_t*>(at(BufferKind::bias));
       d.rq = requant();
       d.out = at(BufferKind::output);
-      team.fork_independent([&](int core) { kernels::linear_co({core, cores, {}}, p, d); });
+      team.fork_independent(
+          [&](int core) {
+            kernels::linear_co({core, cores, {}, isa_}, p, d);
+          },
+          threads);
       break;
     }
   }
@@ -345,6 +383,7 @@ void Executor::run_fast() {
   for (std::size_t ni = 0; ni < bound_.nodes.size(); ++ni) {
     const BoundNode& node = bound_.nodes[ni];
     const uint64_t forks_before = team.fork_count();
+    const int threads_here = threads_for(team, node.params);
     const auto tensor = [&](int id) {
       return l2_ + bound_.tensors[static_cast<std::size_t>(id)].offset;
     };
@@ -371,35 +410,47 @@ void Executor::run_fast() {
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
         if (fast_[ni].packed) {
           const host::PackedConv2d& packed = *fast_[ni].packed;
-          team.fork_independent([&](int core) {
-            host::host_conv2d({core, threads, slice(core)}, packed, d);
-          });
+          team.fork_independent(
+              [&](int core) {
+                host::host_conv2d({core, threads, slice(core), isa_}, packed, d);
+              },
+              threads_here);
         } else {
           const kernels::Conv2dKernelFn fn = kernels::conv2d_kernel(node.kernel);
-          team.fork_independent([&](int core) { fn({core, threads, slice(core)}, p, d); });
+          team.fork_independent(
+              [&](int core) {
+                fn({core, threads, slice(core), isa_}, p, d);
+              },
+              threads_here);
         }
         break;
       }
       case kernels::OpKind::maxpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork_independent([&](int core) {
-          kernels::maxpool_ho({core, threads, {}}, p, in, out);
-        });
+        team.fork_independent(
+            [&](int core) {
+              kernels::maxpool_ho({core, threads, {}, isa_}, p, in, out);
+            },
+            threads_here);
         break;
       }
       case kernels::OpKind::avgpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
-        team.fork_independent([&](int core) {
-          kernels::avgpool_ho({core, threads, {}}, p, rq, in, out);
-        });
+        team.fork_independent(
+            [&](int core) {
+              kernels::avgpool_ho({core, threads, {}, isa_}, p, rq, in, out);
+            },
+            threads_here);
         break;
       }
       case kernels::OpKind::add: {
         const auto& p = std::get<kernels::AddParams>(node.params);
         const void* in2 = tensor(node.inputs[1]);
-        team.fork_independent([&](int core) {
-          kernels::add_howo({core, threads, {}}, p, in, in2, out);
-        });
+        team.fork_independent(
+            [&](int core) {
+              kernels::add_howo({core, threads, {}, isa_}, p, in, in2, out);
+            },
+            threads_here);
         break;
       }
       case kernels::OpKind::linear: {
@@ -408,7 +459,11 @@ void Executor::run_fast() {
         d.in = in, d.weights = weights, d.rq = rq, d.out = out;
         d.bias = seg.bias_bytes > 0 ? reinterpret_cast<const int32_t*>(seg_base + seg.bias_offset)
                                     : nullptr;
-        team.fork_independent([&](int core) { kernels::linear_co({core, threads, {}}, p, d); });
+        team.fork_independent(
+            [&](int core) {
+              kernels::linear_co({core, threads, {}, isa_}, p, d);
+            },
+            threads_here);
         break;
       }
     }

@@ -73,7 +73,7 @@ TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
   EXPECT_GT(multi_tile_nets, kNets / 3);
 }
 
-TEST(RandomNets, EveryHostIsaGivesTheReferenceBits) {
+TEST(RandomNets, EveryHostIsaGivesTheReferenceBitsInBothModes) {
   std::mt19937 rng(7);
   for (int n = 0; n < 12; ++n) {
     const uint32_t seed = static_cast<uint32_t>(rng());
@@ -85,12 +85,17 @@ TEST(RandomNets, EveryHostIsaGivesTheReferenceBits) {
     for (auto isa : {kernels::host::Isa::portable, kernels::host::Isa::avx2,
                      kernels::host::Isa::avx512_vnni}) {
       if (!kernels::host::isa_supported(isa)) continue;
-      SCOPED_TRACE(fmt::format("net {} isa {}", n, kernels::host::isa_name(isa)));
-      runtime::Executor ex = make_executor(
-          plan,
-          ExecOptions{
-              .mode = ExecMode::fast, .host_threads = 2, .keep_layer_outputs = true, .isa = isa});
-      expect_same_layers(ex.run(as_bytes(input)), expected);
+      for (ExecMode mode : {ExecMode::fast, ExecMode::emulate}) {
+        SCOPED_TRACE(fmt::format("net {} isa {} {}", n, kernels::host::isa_name(isa),
+                                 runtime::exec_mode_name(mode)));
+        runtime::Executor ex = make_executor(plan, ExecOptions{.mode = mode,
+                                                               .cores = 8,
+                                                               .host_threads = 2,
+                                                               .keep_layer_outputs = true,
+                                                               .isa = isa});
+        EXPECT_EQ(ex.isa(), isa);
+        expect_same_layers(ex.run(as_bytes(input)), expected);
+      }
     }
   }
 }

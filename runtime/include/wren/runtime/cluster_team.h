@@ -83,6 +83,9 @@ class ClusterTeam {
   // nothing is woken. fn must not call barrier() (ErrorCode::internal).
   // Exceptions and fork_count() as for fork().
   void fork_independent(CoreFunction fn);
+  // The same on at most max_host_threads (>= 1, capped at host_threads)
+  // host threads: for work too small to repay waking a thread.
+  void fork_independent(CoreFunction fn, int max_host_threads);
 
  private:
   // What one core waits on: its own mutex and condition variable, so that a

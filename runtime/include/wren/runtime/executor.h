@@ -33,6 +33,9 @@
 //   per layer across `host_threads` threads; dense convolutions use
 //   kernels::host (AVX-512 VNNI / AVX2 / portable, best the CPU has), the
 //   rest the plan's cluster kernel.
+// In both modes a kernel call with little work (under ~128k MAC or the
+// equivalent) runs all its core ids on the calling thread: waking another
+// host thread would cost more than it saves. Results do not change.
 //
 // Counters per layer: DMA bytes/transfers/rows per direction as the DMA
 // engine performed them (the L3 -> L2 prefetch of a node, which runs during
@@ -70,7 +73,8 @@ struct ExecOptions {
   bool checked = false;  // poison + guard zones (emulate)
   uint32_t poison_seed = Memories::kDefaultPoisonSeed;
   bool keep_layer_outputs = false;  // RunResult::layers holds every node's output
-  // fast mode: the ISA of the host convolution (default: the best available).
+  // The SIMD level of the kernels (kernels/isa.h), both modes; default: the
+  // best this CPU has. Every level gives the same bits.
   std::optional<kernels::host::Isa> isa = std::nullopt;
 };
 
@@ -112,7 +116,7 @@ class Executor {
   const BoundTensor& input_tensor() const {
     return bound_.tensors[static_cast<std::size_t>(bound_.input)];
   }
-  // The convolution ISA fast mode uses.
+  // The SIMD level the kernels run at.
   kernels::host::Isa isa() const { return isa_; }
 
  private:
