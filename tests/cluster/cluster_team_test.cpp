@@ -404,5 +404,33 @@ TEST(ClusterTeamIndependent, LowestFailingCoreIsReportedAndOthersStillRun) {
   }
 }
 
+TEST(ClusterTeamIndependent, ThreadCapBoundsTheHostThreadsUsed) {
+  test::Watchdog watchdog(120s, "fork_independent thread cap");
+  for (int host : {1, 2, 8}) {
+    SCOPED_TRACE(std::to_string(host) + " host threads");
+    ClusterTeam team(8, host);
+    for (int cap : {-1, 0, 1, 2, 3, 8, 100}) {
+      SCOPED_TRACE("cap " + std::to_string(cap));
+      for (int repeat = 0; repeat < 20; ++repeat) {
+        std::vector<int> calls(8, 0);
+        std::vector<std::thread::id> thread_of(8);
+        team.fork_independent(
+            [&](int core_id) {
+              ++calls[static_cast<size_t>(core_id)];
+              thread_of[static_cast<size_t>(core_id)] = std::this_thread::get_id();
+            },
+            cap);
+        for (int v : calls) EXPECT_EQ(v, 1);
+        const std::set<std::thread::id> threads(thread_of.begin(), thread_of.end());
+        EXPECT_LE(static_cast<int>(threads.size()), std::clamp(cap, 1, host));
+        if (cap <= 1) {
+          EXPECT_EQ(threads, std::set{std::this_thread::get_id()});
+        }
+      }
+    }
+    EXPECT_EQ(team.fork_count(), 7u * 20u);
+  }
+}
+
 }  // namespace
 }  // namespace wren::runtime
