@@ -3,7 +3,20 @@ wren_add_test(wren_quantize_tests
   ranges_test.cpp
   quantize_test.cpp
   accuracy_test.cpp
-  image_test.cpp)
+  image_test.cpp
+  plan_exec_test.cpp)
 # White-box tests of the float graph and executor read the front end's private headers.
 target_include_directories(wren_quantize_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/frontend/src)
-target_link_libraries(wren_quantize_tests PRIVATE wren_frontend wren_formats wren_ir onnx_proto protobuf::libprotobuf)
+target_link_libraries(wren_quantize_tests PRIVATE wren_frontend wren_formats wren_ir wren_backend
+                      wren_runtime wren_schema onnx_proto protobuf::libprotobuf)
+
+# The CLI: `wren compile --calib` then `wren accuracy PLAN` in both runtime modes.
+if(DEFINED ENV{WREN_DATA_DIR})
+  set(WREN_QUANTIZE_DATA $ENV{WREN_DATA_DIR})
+else()
+  set(WREN_QUANTIZE_DATA ${PROJECT_SOURCE_DIR}/../shared)
+endif()
+add_test(NAME quantize_cli_accuracy
+         COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DDATA=${WREN_QUANTIZE_DATA}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_accuracy
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_cli.cmake)

@@ -136,7 +136,8 @@ class TofSource {
     if (images_dir.filename() != "images" || !fs::exists(flight_dir / "state_ToF.csv"))
       return nullptr;
     auto it = flights_.find(flight_dir);
-    if (it == flights_.end()) it = flights_.emplace(flight_dir, replay::read_flight(flight_dir)).first;
+    if (it == flights_.end())
+      it = flights_.emplace(flight_dir, replay::read_flight(flight_dir)).first;
     const replay::Flight& f = it->second;
     for (const replay::CameraFrame& c : f.camera) {
       if (fs::equivalent(c.image, image)) return &f.tof[c.tof_index];
@@ -226,8 +227,9 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
   }
   std::optional<std::string> csv;  // written atomically at the end
   if (!o.per_image.empty()) {
-    csv.emplace("image,float_steering,plan_steering,float_collision,plan_collision,float_class,"
-               "plan_class,float_yaw_dps,plan_yaw_dps,float_forward_mps,plan_forward_mps\n");
+    csv.emplace(
+        "image,float_steering,plan_steering,float_collision,plan_collision,float_class,"
+        "plan_class,float_yaw_dps,plan_yaw_dps,float_forward_mps,plan_forward_mps\n");
   }
   const fe::ProgressFn progress = o.quiet ? fe::ProgressFn{} : fe::stderr_progress();
   fe::AccuracyMeter meter(o.eta);
@@ -252,8 +254,9 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
         if (it == float_index.end())
           fail(ErrorCode::invalid_plan, "{}: layer '{}' has no float counterpart in {}", o.model,
                l.name, o.float_model);
-        const auto node = std::find_if(plan.nodes.begin(), plan.nodes.end(),
-                                       [&](const runtime::BoundNode& n) { return n.name == l.name; });
+        const auto node =
+            std::find_if(plan.nodes.begin(), plan.nodes.end(),
+                         [&](const runtime::BoundNode& n) { return n.name == l.name; });
         const double scale = plan.tensors[static_cast<std::size_t>(node->output)].scale;
         meter.add_layer(l.name, fl[it->second], l.values, scale);
       }
@@ -272,11 +275,11 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
       const auto fc = perception::classify_steering(static_cast<float>(f.steering), o.eta);
       const auto qc = perception::classify_steering(static_cast<float>(q.steering), o.eta);
       *csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{},{}", images[i].string(), f.steering,
-                 q.steering, f.collision, q.collision, perception::direction_name(fc),
-                 perception::direction_name(qc));
+                          q.steering, f.collision, q.collision, perception::direction_name(fc),
+                          perception::direction_name(qc));
       if (cf) {
         *csv += fmt::format(",{},{},{},{}\n", cf->yaw_rate_dps, cq->yaw_rate_dps, cf->forward_mps,
-                   cq->forward_mps);
+                            cq->forward_mps);
       } else {
         *csv += ",,,,\n";
       }

@@ -1,0 +1,61 @@
+# `wren compile pulp_dronet_v2.onnx --calib` then `wren accuracy PLAN --float
+# ... --images <Himax frames> --tof state_ToF.csv --frame 10 --format json` in
+# fast and in emulate mode (cmake -P): the JSON keys exist, and both modes,
+# bit-exact by contract, report identical numbers.
+#   WREN  the wren executable   DATA  the data root   WORK  a scratch folder
+cmake_minimum_required(VERSION 3.19)  # string(JSON)
+set(model "${DATA}/models/pulp-dronet-v2/pulp_dronet_v2.onnx")
+set(tof "${DATA}/data/flights/O0/state_ToF.csv")
+if(NOT EXISTS "${model}" OR NOT EXISTS "${tof}" OR NOT EXISTS "${DATA}/data/himax-frames")
+  message(FATAL_ERROR "reference data missing under ${DATA} (set WREN_DATA_DIR)")
+endif()
+file(MAKE_DIRECTORY "${WORK}")
+set(plan "${WORK}/dronet_v2.wplan")
+execute_process(COMMAND "${WREN}" compile "${model}" --calib "${DATA}/data/calibration"
+                        -o "${plan}" -q
+                RESULT_VARIABLE code ERROR_VARIABLE err)
+if(NOT code EQUAL 0)
+  message(FATAL_ERROR "wren compile --calib: exit ${code}: ${err}")
+endif()
+
+function(accuracy_json mode out_var)
+  execute_process(COMMAND "${WREN}" accuracy "${plan}" --float "${model}"
+                          --images "${DATA}/data/himax-frames" --tof "${tof}" --frame 10
+                          --mode ${mode} --format json --quiet
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0)
+    message(FATAL_ERROR "wren accuracy --mode ${mode}: exit ${code}: ${err}")
+  endif()
+  set(${out_var} "${out}" PARENT_SCOPE)
+endfunction()
+
+accuracy_json(fast fast_json)
+accuracy_json(emulate emulate_json)
+foreach(key steering_rmse collision_mae decision_agreement command_agreement steering_mae
+            command_images images)
+  string(JSON fast_value ERROR_VARIABLE missing GET "${fast_json}" ${key})
+  if(missing)
+    message(FATAL_ERROR "no key '${key}' in: ${fast_json}")
+  endif()
+  string(JSON emulate_value GET "${emulate_json}" ${key})
+  if(NOT fast_value STREQUAL emulate_value)
+    message(FATAL_ERROR "${key}: fast ${fast_value}, emulate ${emulate_value}")
+  endif()
+endforeach()
+string(JSON images GET "${fast_json}" images)
+string(JSON command_images GET "${fast_json}" command_images)
+if(NOT images EQUAL 9 OR NOT command_images EQUAL 9)
+  message(FATAL_ERROR "images ${images}, command_images ${command_images}: expected 9 Himax frames")
+endif()
+string(JSON layers LENGTH "${fast_json}" layers)
+if(NOT layers EQUAL 15)
+  message(FATAL_ERROR "${layers} layers with an SQNR, expected 15")
+endif()
+string(JSON mode GET "${emulate_json}" mode)
+if(NOT mode STREQUAL "emulate")
+  message(FATAL_ERROR "mode ${mode}, expected emulate")
+endif()
+string(JSON rmse GET "${fast_json}" steering_rmse)
+if(rmse GREATER 0.05 OR rmse EQUAL 0)
+  message(FATAL_ERROR "steering RMSE ${rmse} on the Himax frames: expected in (0, 0.05]")
+endif()

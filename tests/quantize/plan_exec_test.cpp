@@ -1,0 +1,114 @@
+// The quantized PULP-Dronet v2, compiled for the default GAP8 target, gives
+// the same bits in the runtime's emulate mode (tiles, DMA, 8 emulated cores,
+// checked guard zones), its fast mode, and the IR reference executor: every
+// layer, element by element, on held-out and calibration images.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "shared_graph.h"
+#include "wren/backend/compile.h"
+#include "wren/backend/target.h"
+#include "wren/frontend/ptq_accuracy.h"
+#include "wren/runtime/executor.h"
+#include "wren/schema/plan_reader.h"
+
+namespace wren::frontend {
+namespace {
+
+const LoadedPlan& quantized_plan() {
+  static const LoadedPlan plan = [] {
+    backend::CompileResult r =
+        backend::compile_graph(test::quantized_dronet().graph, backend::load_default_target());
+    return load_plan_bytes(std::move(r.plan_bytes), "pulp_dronet_v2 (float_ptq)");
+  }();
+  return plan;
+}
+
+LoadedPlan copy_plan() {
+  const auto bytes = quantized_plan().bytes();
+  return load_plan_bytes({bytes.begin(), bytes.end()}, "pulp_dronet_v2 (float_ptq)");
+}
+
+// "" when `got` equals the reference layer, else the first differing element.
+std::string first_mismatch(const runtime::LayerOutput& got, const ir::TensorData& want) {
+  if (got.h != want.shape.h || got.w != want.shape.w || got.c != want.shape.c)
+    return "shape " + std::to_string(got.h) + "x" + std::to_string(got.w) + "x" +
+           std::to_string(got.c);
+  int differ = 0;
+  std::string first;
+  for (std::size_t i = 0; i < got.values.size(); ++i) {
+    if (got.values[i] == want.at(i)) continue;
+    if (differ++ == 0) {
+      const std::size_t c = i % static_cast<std::size_t>(got.c);
+      const std::size_t px = i / static_cast<std::size_t>(got.c);
+      first = "(h " + std::to_string(px / static_cast<std::size_t>(got.w)) + ", w " +
+              std::to_string(px % static_cast<std::size_t>(got.w)) + ", c " + std::to_string(c) +
+              "): expected " + std::to_string(want.at(i)) + ", got " +
+              std::to_string(got.values[i]);
+    }
+  }
+  return differ == 0 ? "" : std::to_string(differ) + " elements differ, first " + first;
+}
+
+std::vector<std::filesystem::path> some_images() {
+  const auto held = test::held_out_images(60);  // himax frames + every 60th flight frame
+  std::vector<std::filesystem::path> picked = {held.at(0), held.at(4)};
+  picked.insert(picked.end(), held.end() - 3, held.end());
+  picked.push_back(formats::list_image_files(test::calibration_dir()).at(0));
+  return picked;
+}
+
+TEST(QuantizedPlan, EmulateFastAndReferenceAgreeOnEveryLayer) {
+  const ir::Graph& g = test::quantized_dronet().graph;
+  runtime::ExecOptions emulate;
+  emulate.mode = runtime::ExecMode::emulate;
+  emulate.cores = 8;
+  emulate.checked = true;
+  emulate.keep_layer_outputs = true;
+  runtime::ExecOptions fast;
+  fast.mode = runtime::ExecMode::fast;
+  fast.keep_layer_outputs = true;
+  runtime::Executor ex_emulate(copy_plan(), emulate);
+  runtime::Executor ex_fast(copy_plan(), fast);
+  const auto images = some_images();
+  ASSERT_EQ(images.size(), 6u);
+  for (const auto& file : images) {
+    SCOPED_TRACE(file.string());
+    const formats::GrayImage img = formats::load_network_input(file, {});
+    const std::vector<ir::TensorData> want = run_quantized(g, img);
+    std::vector<std::byte> input(img.pixels.size());
+    std::memcpy(input.data(), img.pixels.data(), input.size());
+    for (runtime::Executor* ex : {&ex_emulate, &ex_fast}) {
+      SCOPED_TRACE(runtime::exec_mode_name(ex->options().mode));
+      const runtime::RunResult& r = ex->run(input);
+      ASSERT_EQ(r.layers.size(), g.ops.size());
+      for (std::size_t k = 0; k < g.ops.size(); ++k) {
+        EXPECT_EQ(r.layers[k].name, g.ops[k].name);
+        EXPECT_EQ(first_mismatch(r.layers[k], want[k]), "") << "layer " << g.ops[k].name;
+      }
+      const ir::TensorData& out = want.back();
+      ASSERT_EQ(r.outputs.size(), static_cast<std::size_t>(out.elements()));
+      for (std::size_t i = 0; i < r.outputs.size(); ++i) EXPECT_EQ(r.outputs[i], out.at(i));
+    }
+  }
+}
+
+TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
+  const ir::Graph& g = test::quantized_dronet().graph;
+  runtime::ExecOptions fast;
+  fast.mode = runtime::ExecMode::fast;
+  runtime::Executor ex(copy_plan(), fast);
+  const runtime::BoundPlan& plan = ex.plan();
+  ASSERT_EQ(plan.outputs.size(), 1u);
+  EXPECT_EQ(plan.tensors[static_cast<std::size_t>(plan.outputs[0])].scale,
+            g.tensor(g.outputs[0]).scale);
+  EXPECT_EQ(ex.input_tensor().scale, g.tensor(g.input).scale);
+  EXPECT_EQ(plan.steering_index, g.heads.steering_index);
+  EXPECT_EQ(plan.collision_index, g.heads.collision_index);
+  EXPECT_EQ(plan.collision_sigmoid, g.heads.collision_sigmoid);
+}
+
+}  // namespace
+}  // namespace wren::frontend
