@@ -7,11 +7,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include "expect_error.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
 
 namespace wren::formats {
 namespace {
+
+using wren::test::expect_error;
 
 namespace fs = std::filesystem;
 
@@ -25,20 +28,6 @@ fs::path write(const std::string& name, const std::string& text) {
   const fs::path p = temp_file(name);
   std::ofstream(p, std::ios::binary) << text;
   return p;
-}
-
-template <class F>
-void expect_error(F f, ErrorCode code, const std::vector<std::string>& parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    EXPECT_EQ(e.code(), code) << msg;
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-    for (const auto& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-  }
 }
 
 TEST(DoryGolden, ReadsTheDecimalStyle) {

@@ -1,6 +1,7 @@
 // The IR's passes, text form and reference executor on small hand-built graphs.
 #include <gtest/gtest.h>
 
+#include "expect_error.h"
 #include "wren/base/error.h"
 #include "wren/ir/infer_shapes.h"
 #include "wren/ir/pass.h"
@@ -10,6 +11,8 @@
 
 namespace wren::ir {
 namespace {
+
+using wren::test::expect_error;
 
 // input [2, 2, 1] -> conv 1x1 (2 output channels) -> add(conv, conv) ; plus a dead maxpool.
 Graph small_graph() {
@@ -55,17 +58,6 @@ Graph small_graph() {
   g.ops.push_back(add);
   g.outputs = {add.output};
   return g;
-}
-
-template <class F>
-void expect_error(F f, ErrorCode code, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), code) << e.what();
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
 }
 
 TEST(InferShapes, FillsUnsetShapesAndAcceptsConsistentGraphs) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "perception_params_equal.h"
 #include "test_support.h"
 
 namespace wren::formats {
@@ -14,42 +15,10 @@ namespace fs = std::filesystem;
 using perception::test::expect_error;
 using perception::test::source_dir;
 
-// Every perception parameter equal to the built-in defaults.
+// Every perception parameter but the quantum (each manifest sets its own)
+// equal to the built-in defaults.
 void expect_default_perception(const perception::PerceptionParams& p) {
-  const perception::PerceptionParams d;
-  EXPECT_EQ(p.mode, d.mode);
-  EXPECT_EQ(p.crop.camera_width, d.crop.camera_width);
-  EXPECT_EQ(p.crop.camera_height, d.crop.camera_height);
-  EXPECT_EQ(p.crop.top, d.crop.top);
-  EXPECT_EQ(p.crop.left, d.crop.left);
-  EXPECT_EQ(p.crop.width, d.crop.width);
-  EXPECT_EQ(p.crop.height, d.crop.height);
-  EXPECT_EQ(p.decode.steering_index, d.decode.steering_index);
-  EXPECT_EQ(p.decode.collision_index, d.decode.collision_index);
-  EXPECT_EQ(p.decode.collision_sigmoid, d.decode.collision_sigmoid);
-  EXPECT_EQ(p.local.sigma, d.local.sigma);
-  EXPECT_EQ(p.local.max_range_mm, d.local.max_range_mm);
-  EXPECT_EQ(p.local.invalid_zones, d.local.invalid_zones);
-  EXPECT_EQ(p.local.tie_break, d.local.tie_break);
-  EXPECT_EQ(p.local.kernel_q15, d.local.kernel_q15);
-  EXPECT_EQ(p.fusion.eta, d.fusion.eta);
-  EXPECT_EQ(p.fusion.table.agreement, d.fusion.table.agreement);
-  EXPECT_EQ(p.fusion.table.yaw_half_steps, d.fusion.table.yaw_half_steps);
-  EXPECT_EQ(p.control.target_speed_mps, d.control.target_speed_mps);
-  EXPECT_EQ(p.control.max_yaw_rate_dps, d.control.max_yaw_rate_dps);
-  EXPECT_EQ(p.control.target_height_m, d.control.target_height_m);
-  EXPECT_EQ(p.control.staircase.react_mm, d.control.staircase.react_mm);
-  EXPECT_EQ(p.control.staircase.slow_mm, d.control.staircase.slow_mm);
-  EXPECT_EQ(p.control.staircase.stop_mm, d.control.staircase.stop_mm);
-  EXPECT_EQ(p.control.staircase.level_far, d.control.staircase.level_far);
-  EXPECT_EQ(p.control.staircase.level_react, d.control.staircase.level_react);
-  EXPECT_EQ(p.control.staircase.level_slow, d.control.staircase.level_slow);
-  EXPECT_EQ(p.control.staircase.level_stop, d.control.staircase.level_stop);
-  EXPECT_EQ(p.filter.low_pass, d.filter.low_pass);
-  EXPECT_EQ(p.filter.alpha_forward, d.filter.alpha_forward);
-  EXPECT_EQ(p.filter.alpha_yaw, d.filter.alpha_yaw);
-  EXPECT_EQ(p.filter.emergency_brake, d.filter.emergency_brake);
-  EXPECT_EQ(p.filter.brake_collision, d.filter.brake_collision);
+  test::expect_perception_params_equal(p, perception::PerceptionParams{}, false);
 }
 
 TEST(Manifest, ShippedManifestsLoadWithTheDocumentedDefaults) {

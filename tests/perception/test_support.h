@@ -9,11 +9,15 @@
 #include <functional>
 #include <string>
 
+#include "expect_error.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
 #include "wren/perception/tof_frame.h"
 
 namespace wren::perception::test {
+
+using wren::test::expect_error;
+using wren::test::source_dir;
 
 // Every zone valid (1 target, status 5) at `distance_mm`.
 inline ToFFrame uniform_frame(int32_t distance_mm) {
@@ -30,32 +34,6 @@ inline void set_columns(ToFFrame& f, int first_col, int last_col, int32_t distan
   for (int r = 0; r < kToFRows; ++r) {
     for (int c = first_col; c <= last_col; ++c) set_zone(f, r, c, distance_mm);
   }
-}
-
-// Runs `fn`, expects a wren::Error with `code` whose message contains every
-// string of `parts`.
-inline void expect_error(const std::function<void()>& fn, ErrorCode code,
-                         std::initializer_list<std::string> parts) {
-  try {
-    fn();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), code) << e.what();
-    for (const auto& part : parts) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos)
-          << "message '" << e.what() << "' lacks '" << part << "'";
-    }
-  }
-}
-
-// The repository root, from the WREN_SOURCE_DIR that ctest sets.
-inline std::filesystem::path source_dir() {
-  const char* dir = std::getenv("WREN_SOURCE_DIR");
-  if (dir == nullptr || *dir == '\0') {
-    ADD_FAILURE() << "WREN_SOURCE_DIR is not set (run the tests through ctest)";
-    return {};
-  }
-  return dir;
 }
 
 // A flight's state_ToF.csv; the reference data must be present.

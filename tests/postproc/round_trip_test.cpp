@@ -109,7 +109,7 @@ TEST_F(RoundTrip, EveryParameterOfACompiledPlanReadsBackAsTheManifest) {
 
   const LoadedPlan plan = load_plan_file(plan_file);
   const runtime::PostProcess post(*plan.plan(), plan_file.string());
-  postproc_test::expect_params_equal(post.params(), manifest.perception);
+  test::expect_perception_params_equal(post.params(), manifest.perception);
 
   // The chain order, the tensors the crop writes and the decode reads, and
   // the recorded table file.
@@ -139,8 +139,8 @@ TEST(RoundTripDefaults, TheShippedManifestRoundTripsWithItsDefaults) {
   auto plan = postproc_test::plan_with_post_nodes(manifest.perception);
   const auto bytes = pack_plan(*plan);
   const LoadedPlan loaded = load_plan_bytes(bytes, "defaults");
-  postproc_test::expect_params_equal(runtime::read_post_nodes(*loaded.plan(), "defaults"),
-                                     manifest.perception);
+  test::expect_perception_params_equal(runtime::read_post_nodes(*loaded.plan(), "defaults"),
+                                       manifest.perception);
 }
 
 }  // namespace

@@ -7,11 +7,14 @@
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 
+#include "expect_error.h"
 #include "replay_test_support.h"
 #include "wren/replay/decode_pipeline.h"
 
 namespace wren::replay_test {
 namespace {
+
+using wren::test::expect_error;
 
 using replay::CameraFrame;
 
@@ -98,18 +101,6 @@ TEST(Flights, ImagesAreSortedNumericallyNotByName) {
   EXPECT_EQ(f.camera[0].timestamp_ms, 95);
   EXPECT_EQ(f.camera[1].timestamp_ms, 900);
   EXPECT_EQ(f.camera[2].timestamp_ms, 1000);
-}
-
-// The error's code and that its one-line message names `what`.
-void expect_error(const std::function<void()>& fn, ErrorCode code, const std::string& what) {
-  try {
-    fn();
-    ADD_FAILURE() << "no error; expected one naming " << what;
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), code) << e.what();
-    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
-  }
 }
 
 TEST(FlightErrors, MissingFolderImagesOrToFLog) {
