@@ -108,7 +108,7 @@ int run(int argc, char** argv) {
   std::erase_if(rows, [&](const Row& r) { return r.name.find(only) == std::string::npos; });
   std::vector<int32_t> reference;
   std::size_t tiles = 0;
-  uint64_t dma_transfers = 0, dma_bytes = 0;
+  uint64_t dma_transfers = 0, dma_rows = 0, dma_bytes = 0;
   std::string isa;
   for (Row& row : rows) {
     wren::runtime::Executor ex(wren::load_plan_bytes(plan, "nemo-dronet"), row.options);
@@ -124,10 +124,12 @@ int run(int argc, char** argv) {
     tiles = 0;
     for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();
     if (row.options.mode == wren::runtime::ExecMode::emulate) {
-      dma_transfers = dma_bytes = 0;
+      dma_transfers = dma_rows = dma_bytes = 0;
       for (const auto& c : ex.run(input.bytes).counters) {
         dma_transfers += c.dma.total_transfers();
         dma_bytes += c.dma.total_bytes();
+        for (const auto& from : c.dma.by_direction)
+          for (const auto& d : from) dma_rows += d.rows;
       }
     }
   }
@@ -135,9 +137,9 @@ int run(int argc, char** argv) {
   fmt::print("PULP-Dronet 200x200 on {} host threads, {} iterations after {} warm-up runs\n",
              threads, iterations, warmup);
   fmt::print(
-      "wren plan: {} layers, {} tiles, {:.1f} MMAC, {} DMA transfers of {:.1f} kB; "
+      "wren plan: {} layers, {} tiles, {:.1f} MMAC, {} DMA transfers ({} rows) of {:.1f} kB; "
       "fast ISA {}; outputs {}\n\n",
-      g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, dma_transfers,
+      g.ops.size(), tiles, static_cast<double>(g.macs()) / 1e6, dma_transfers, dma_rows,
       static_cast<double>(dma_bytes) / 1e3, isa, fmt::join(reference, " "));
   fmt::print("{:<40} {:>10} {:>10} {:>10} {:>8}\n", "engine", "median ms", "min ms", "vs OpenCV",
              "goal");

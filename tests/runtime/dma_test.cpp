@@ -83,11 +83,15 @@ DmaTransfer random_transfer(std::mt19937& rng, const Memories& mem) {
   t.src_level = kLevels[pick(rng, 0, 2)];
   t.dst_level = kLevels[pick(rng, 0, 2)];
   const int dims = static_cast<int>(pick(rng, 1, 3));
-  t.inner_bytes = pick(rng, 1, 64);
+  // Mostly the short rows of tiles, sometimes longer ones.
+  t.inner_bytes = pick(rng, 0, 7) == 0 ? pick(rng, 65, 300) : pick(rng, 1, 64);
   t.count_1 = dims >= 2 ? pick(rng, 1, 8) : 1;
   t.count_2 = dims >= 3 ? pick(rng, 1, 6) : 1;
+  // Contiguous rows (stride == span) a quarter of the time: the engine
+  // merges them when source and destination are disjoint.
   auto stride = [&](uint32_t span) {
-    return pick(rng, 0, 9) == 0 ? pick(rng, 0, span) : span + pick(rng, 0, 32);
+    const uint32_t kind = pick(rng, 0, 11);
+    return kind == 0 ? pick(rng, 0, span) : kind <= 3 ? span : span + pick(rng, 0, 32);
   };
   t.src_stride_1 = dims >= 2 ? stride(t.inner_bytes) : 0;
   t.dst_stride_1 = dims >= 2 ? stride(t.inner_bytes) : 0;
