@@ -13,6 +13,7 @@
 #               substituted for the argument @MODEL@
 #   SHORT_GOLDEN   copy this golden folder, cut out_layer14.txt to one value,
 #               substituted for the argument @GOLDEN@
+include(${CMAKE_CURRENT_LIST_DIR}/../common/cli_expect.cmake)
 string(REPLACE "|" ";" ARGS "${ARGS}")
 if(NOT DEFINED EXIT)
   set(EXIT 0)
@@ -58,13 +59,5 @@ if(EXIT EQUAL 0)
   endif()
   message(STATUS "${last}")
 else()
-  string(REGEX MATCHALL "\n" newlines "${err}")
-  list(LENGTH newlines err_lines)
-  if(NOT err_lines EQUAL 1 OR NOT err MATCHES "^wren: error: ")
-    message(FATAL_ERROR "expected one 'wren: error:' line, got: ${err}")
-  endif()
-  string(FIND "${err}" "${TEXT}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "error '${err}' lacks '${TEXT}'")
-  endif()
+  wren_expect_one_error_line("${err}" "${TEXT}")
 endif()
