@@ -114,6 +114,38 @@ TEST(HostConv2d, ExtremeInputsAreExact) {
   }
 }
 
+// The PULP-Dronet first layer (one channel, 5x5 stride 2, pad 2): rows of
+// 5 bytes, the short-row unfold, windows cut by the padding on every side.
+TEST(HostConv2d, DronetFirstLayerShapeMatchesReference) {
+  std::mt19937 rng(4243);
+  for (DType in_type : {DType::u8, DType::i8}) {
+    for (DType out_type : {DType::u8, DType::i32}) {
+      Case c;
+      Conv2dParams& p = c.p;
+      p.in_h = 41, p.in_w = 37, p.in_c = 1, p.out_c = 32;
+      p.k_h = p.k_w = 5, p.stride_h = p.stride_w = 2;
+      p.pad_top = p.pad_left = p.pad_bottom = p.pad_right = 2;
+      p.out_h = 21, p.out_w = 19;
+      p.in_type = in_type, p.out_type = out_type;
+      c.in.resize(41 * 37);
+      for (auto& v : c.in) v = static_cast<uint8_t>(rng());
+      c.w.resize(32 * 25);
+      for (auto& v : c.w) v = static_cast<int8_t>(rng());
+      c.rq = testing::random_requant(rng, 32, out_type == DType::i32 ? DType::u8 : out_type);
+      ASSERT_EQ(validate_conv2d(p), "");
+      const std::vector<uint8_t> expected = run_ref(c);
+      for (Isa isa : {Isa::portable, Isa::avx2, Isa::avx512_vnni}) {
+        if (!host::isa_supported(isa)) continue;
+        for (int cores : {1, 4}) {
+          EXPECT_EQ(run_host(c, isa, cores), expected)
+              << host::isa_name(isa) << " " << dtype_name(in_type) << "->" << dtype_name(out_type)
+              << " cores " << cores;
+        }
+      }
+    }
+  }
+}
+
 TEST(HostConv2d, OnlyDenseConvolutionsAreSupported) {
   Conv2dParams p;
   p.in_h = p.in_w = p.out_h = p.out_w = 4, p.in_c = p.out_c = 8, p.groups = 8;

@@ -176,6 +176,11 @@ std::size_t col_bytes(const PackedConv2d& pk) {
   return static_cast<std::size_t>(kPixels) * pk.k4;
 }
 
+// One column buffer, rounded to whole cache lines.
+std::size_t col_stride_bytes(const PackedConv2d& pk) {
+  return (col_bytes(pk) + 63) / 64 * 64;
+}
+
 // Unfolds pixel (oy, ox) into k4 unsigned bytes: x (u8) or x + 128 (i8),
 // padding as the image of zero, the k..k4 tail as 0 (its weights are 0).
 template <class T>
@@ -190,6 +195,42 @@ void unfold_pixel(const PackedConv2d& pk, const T* in, int oy, int ox, uint8_t* 
   const int kx_begin = std::max(0, -ix0);
   const int kx_end = std::min(p.k_w, p.in_w - ix0);
   const std::size_t row_bytes = run * static_cast<std::size_t>(p.k_w);
+  if (row_bytes <= 8 && kx_begin == 0 && kx_end == p.k_w) {
+    // Short rows of a window inside the input horizontally (the 5x5 one-
+    // channel first layer): one 8-byte move per row when its excess lands on
+    // the following rows' bytes of this column, written right after; other
+    // rows, and rows whose 8-byte read would leave the input, exactly.
+    // Locals: the byte stores below may alias anything, p's fields included.
+    const int k_h = p.k_h, in_h = p.in_h, iy0 = oy * p.stride_h - p.pad_top;
+    const std::size_t row_stride = static_cast<std::size_t>(p.in_w) * p.in_c;
+    const std::size_t k = static_cast<std::size_t>(pk.k);
+    const auto stride = static_cast<std::ptrdiff_t>(row_stride);
+    const std::ptrdiff_t in_len = static_cast<std::ptrdiff_t>(in_h) * stride;
+    // Offsets, not pointers: a row above the input has a negative offset.
+    std::ptrdiff_t off = static_cast<std::ptrdiff_t>(iy0) * stride + ix0 * p.in_c;
+    constexpr uint64_t kFlip = is_signed ? 0x8080808080808080ull : 0;
+    std::size_t at = 0;
+    for (int ky = 0; ky < k_h; ++ky, at += row_bytes, off += stride) {
+      const int iy = iy0 + ky;
+      if (iy < 0 || iy >= in_h) {
+        for (std::size_t i = 0; i < row_bytes; ++i) dst[at + i] = pad;
+        continue;
+      }
+      const T* src = in + off;
+      if (at + 8 <= k && off + 8 <= in_len) {
+        uint64_t v;
+        std::memcpy(&v, src, 8);
+        v ^= kFlip;
+        std::memcpy(dst + at, &v, 8);
+      } else if constexpr (is_signed) {
+        for (std::size_t i = 0; i < row_bytes; ++i)
+          dst[at + i] = static_cast<uint8_t>(src[i]) ^ 0x80;
+      } else {
+        detail::copy_bytes(dst + at, src, row_bytes);
+      }
+    }
+    return;
+  }
   for (int ky = 0; ky < p.k_h; ++ky) {
     const int iy = oy * p.stride_h + ky - p.pad_top;
     if (iy < 0 || iy >= p.in_h || kx_end <= kx_begin) {
@@ -222,16 +263,31 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
   const bool offset = std::is_same_v<T, int8_t>;
   const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
   const int n_blocks = pk.oc_pad / kLanes;
-  std::memset(col, 0, col_bytes(pk));
+  // Two column buffers: block i + 1 is unfolded before block i is
+  // multiplied, so the dot products never load bytes still in flight in the
+  // store buffer (the short rows' overlapping stores defeat forwarding).
+  uint8_t* cols[2] = {col, col + col_stride_bytes(pk)};
+  std::memset(col, 0, 2 * col_stride_bytes(pk));
+  const auto unfold_block = [&](int oy, int ox0, uint8_t* dst) {
+    const int n_pix = std::min(kPixels, p.out_w - ox0);
+    for (int q = 0; q < n_pix; ++q)
+      unfold_pixel(pk, in, oy, ox0 + q, dst + static_cast<std::size_t>(q) * pk.k4);
+  };
   Acc acc;
+  int which = 0;
+  unfold_block(rows.begin, 0, cols[0]);
   for (int oy = rows.begin; oy < rows.end; ++oy) {
-    for (int ox0 = 0; ox0 < p.out_w; ox0 += kPixels) {
+    for (int ox0 = 0; ox0 < p.out_w; ox0 += kPixels, which ^= 1) {
       const int n_pix = std::min(kPixels, p.out_w - ox0);
-      for (int q = 0; q < n_pix; ++q)
-        unfold_pixel(pk, in, oy, ox0 + q, col + static_cast<std::size_t>(q) * pk.k4);
+      if (ox0 + kPixels < p.out_w) {
+        unfold_block(oy, ox0 + kPixels, cols[which ^ 1]);
+      } else if (oy + 1 < rows.end) {
+        unfold_block(oy + 1, 0, cols[which ^ 1]);
+      }
+      const uint8_t* col_now = cols[which];
       for (int b = 0; b < n_blocks; b += kMaxBlocks) {
         const int blocks = std::min(kMaxBlocks, n_blocks - b);
-        dot(col, pk.k4, pk.weights.data() + b * block_stride, blocks, acc);
+        dot(col_now, pk.k4, pk.weights.data() + b * block_stride, blocks, acc);
         const int o_begin = b * kLanes;
         const int o_end = std::min(p.out_c, (b + blocks) * kLanes);
         if (pk.isa == Isa::avx512_vnni) {
@@ -296,9 +352,8 @@ PackedConv2d pack_conv2d(const Conv2dParams& p, const int8_t* weights_ohwi, Isa 
 }
 
 std::size_t host_conv2d_scratch_bytes(const PackedConv2d& packed) {
-  const std::size_t bytes =
-      packed.isa == Isa::avx2 ? conv2d_im2col_scratch_bytes(packed.params) : col_bytes(packed);
-  return (bytes + 63) / 64 * 64;
+  if (packed.isa == Isa::avx2) return (conv2d_im2col_scratch_bytes(packed.params) + 63) / 64 * 64;
+  return 2 * col_stride_bytes(packed);
 }
 
 void host_conv2d(const KernelCtx& ctx, const PackedConv2d& packed, const Conv2dData& d) {
