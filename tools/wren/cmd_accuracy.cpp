@@ -126,8 +126,6 @@ class TofSource {
     }
   }
 
-  bool enabled() const { return fixed_.has_value() || flight_; }
-
   const perception::ToFFrame* frame_for(const fs::path& image) {
     if (fixed_) return &*fixed_;
     if (!flight_) return nullptr;
@@ -136,19 +134,25 @@ class TofSource {
     if (images_dir.filename() != "images" || !fs::exists(flight_dir / "state_ToF.csv"))
       return nullptr;
     auto it = flights_.find(flight_dir);
-    if (it == flights_.end())
-      it = flights_.emplace(flight_dir, replay::read_flight(flight_dir)).first;
-    const replay::Flight& f = it->second;
-    for (const replay::CameraFrame& c : f.camera) {
-      if (fs::equivalent(c.image, image)) return &f.tof[c.tof_index];
+    if (it == flights_.end()) {
+      Paired p{replay::read_flight(flight_dir), {}};
+      for (const replay::CameraFrame& c : p.flight.camera)
+        p.tof_of_image[fs::weakly_canonical(c.image)] = c.tof_index;
+      it = flights_.emplace(flight_dir, std::move(p)).first;
     }
+    const auto found = it->second.tof_of_image.find(fs::weakly_canonical(image));
+    if (found != it->second.tof_of_image.end()) return &it->second.flight.tof[found->second];
     return nullptr;
   }
 
  private:
   bool flight_ = false;
   std::optional<perception::ToFFrame> fixed_;
-  std::map<fs::path, replay::Flight> flights_;
+  struct Paired {
+    replay::Flight flight;
+    std::map<fs::path, std::size_t> tof_of_image;  // canonical image path -> ToF frame
+  };
+  std::map<fs::path, Paired> flights_;
 };
 
 fe::HeadValues plan_heads(const runtime::BoundPlan& plan, std::span<const int32_t> raw,
