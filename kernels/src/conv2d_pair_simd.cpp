@@ -237,6 +237,21 @@ __attribute__((target(WREN_TARGET_AVX512), always_inline)) inline void dot_avx51
   }
 }
 
+// u8 columns of at most 32 bytes (the first layer's 25): one masked
+// 256-bit vpdpbusd per product, no 512-bit fold before the reduction.
+template <int NC, int NP>
+__attribute__((target(WREN_TARGET_AVX512), always_inline)) inline void dot_avx512_short(
+    const uint8_t* const* x, const int8_t* const* w, int k_len, __m256i* acc) {
+  const __mmask32 m = (~uint32_t{0}) >> (32 - k_len);
+  __m256i xv[NP];
+  for (int p = 0; p < NP; ++p) xv[p] = _mm256_maskz_loadu_epi8(m, x[p]);
+  for (int c = 0; c < NC; ++c) {
+    const __m256i wv = _mm256_maskz_loadu_epi8(m, w[c]);
+    for (int p = 0; p < NP; ++p)
+      acc[p * NC + c] = _mm256_dpbusd_epi32(_mm256_setzero_si256(), xv[p], wv);
+  }
+}
+
 __attribute__((target(WREN_TARGET_AVX512), always_inline)) inline __m256i fold512(__m512i v) {
   return _mm256_add_epi32(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
 }
@@ -281,6 +296,28 @@ __attribute__((target(WREN_TARGET_AVX512))) void pair_avx512(const T* a, const T
                                                              const PairOutput& po) {
   const T* x[2] = {a, b};
   const std::size_t outs[2] = {out_a, out_b};
+  if constexpr (!std::is_signed_v<T>) {
+    if (k_len <= 32) {
+      __m256i acc[8];
+      int o = o_begin;
+      for (; o + 4 <= o_end; o += 4) {
+        const int8_t* w[4];
+        for (int c = 0; c < 4; ++c) w[c] = weights + static_cast<std::size_t>(o + c) * k_len;
+        dot_avx512_short<4, NP>(x, w, k_len, acc);
+        if constexpr (NP == 2) {
+          store_block_avx512<Out>(reduce8(acc), po, out_a, out_b, o);
+        } else {
+          for (int c = 0; c < 4; ++c) store_one<Out>(po, out_a + o + c, hsum256(acc[c]), o + c);
+        }
+      }
+      for (; o < o_end; ++o) {
+        const int8_t* w[1] = {weights + static_cast<std::size_t>(o) * k_len};
+        dot_avx512_short<1, NP>(x, w, k_len, acc);
+        for (int p = 0; p < NP; ++p) store_one<Out>(po, outs[p] + o, hsum256(acc[p]), o);
+      }
+      return;
+    }
+  }
   __m512i acc[8];
   int o = o_begin;
   for (; o + 4 <= o_end; o += 4) {
