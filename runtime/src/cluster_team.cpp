@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "wren/base/error.h"
+#include "wren/kernels/parallel_split.h"
 
 namespace wren::runtime {
 namespace {
@@ -171,19 +172,22 @@ void ClusterTeam::fork_independent(CoreFunction fn, int max_host_threads) {
   } owner(forking_thread_);
   job_ = &fn;
   errors_.fill(nullptr);
-  next_core_.store(1);  // core 0 is this thread's
-  const int runners = std::clamp(max_host_threads, 1, host_threads_) - 1;
+  num_blocks_ = std::clamp(max_host_threads, 1, host_threads_);
+  for (int b = 0; b < num_blocks_; ++b) {
+    const kernels::Range r = kernels::split_range(num_cores_, b, num_blocks_);
+    // Core 0 is this thread's: claimed before any runner can look.
+    const int begin = b == 0 ? r.begin + 1 : r.begin;
+    blocks_[static_cast<size_t>(b)].ids.store(static_cast<uint32_t>(begin) << 16 |
+                                              static_cast<uint32_t>(r.end));
+  }
+  const int runners = num_blocks_ - 1;
   for (int r = 0; r < runners; ++r) {
     CoreSlot& slot = slots_[static_cast<size_t>(r)];
-    slot.offer.store(kOffered);  // publishes job_, errors_ and next_core_
+    slot.offer.store(kOffered);  // publishes job_, errors_ and the blocks
     wake(slot);
   }
-  try {
-    fn(0);
-  } catch (...) {
-    errors_[0] = std::current_exception();
-  }
-  run_claimed_cores();
+  run_core(0);
+  run_blocks(0);
   // Withdraw the offers nobody took; wait for the runners that took one.
   for (int r = 0; r < runners; ++r) {
     CoreSlot& slot = slots_[static_cast<size_t>(r)];
@@ -194,15 +198,30 @@ void ClusterTeam::fork_independent(CoreFunction fn, int max_host_threads) {
   finish_fork();
 }
 
-void ClusterTeam::run_claimed_cores() {
+int ClusterTeam::claim(int block, bool front) {
+  std::atomic<uint32_t>& ids = blocks_[static_cast<size_t>(block)].ids;
+  uint32_t v = ids.load();
   for (;;) {
-    const int core = next_core_.fetch_add(1);
-    if (core >= num_cores_) return;
-    try {
-      (*job_)(core);
-    } catch (...) {
-      errors_[static_cast<size_t>(core)] = std::current_exception();
-    }
+    const uint32_t begin = v >> 16, end = v & 0xFFFF;
+    if (begin >= end) return -1;
+    const uint32_t next = front ? (begin + 1) << 16 | end : begin << 16 | (end - 1);
+    if (ids.compare_exchange_weak(v, next)) return static_cast<int>(front ? begin : end - 1);
+  }
+}
+
+void ClusterTeam::run_core(int core) {
+  try {
+    (*job_)(core);
+  } catch (...) {
+    errors_[static_cast<size_t>(core)] = std::current_exception();
+  }
+}
+
+void ClusterTeam::run_blocks(int own_block) {
+  for (int core = claim(own_block, true); core >= 0; core = claim(own_block, true)) run_core(core);
+  for (int i = 1; i < num_blocks_; ++i) {
+    const int other = (own_block + i) % num_blocks_;
+    for (int core = claim(other, false); core >= 0; core = claim(other, false)) run_core(core);
   }
 }
 
@@ -220,7 +239,7 @@ void ClusterTeam::core_main(int core_id) {
     int offered = kOffered;
     if (slot.offer.compare_exchange_strong(offered, kTaken)) {
       slot.independent = true;
-      run_claimed_cores();
+      run_blocks(core_id + 1);
       slot.independent = false;
       // seq_cst, then wake() reads `sleeping`: see wait_on().
       slot.offer.store(kNoOffer);

@@ -74,12 +74,14 @@ class ClusterTeam {
 
   // Like fork(), for functions whose cores never meet (every kernel of a
   // tile: each core computes its own share): runs fn(core_id) once for every
-  // core id, but on at most host_threads host threads. The calling thread
-  // runs core 0 and offers the rest to host_threads - 1 runner threads; the
-  // core ids are claimed one at a time by whoever is free, and an offer no
-  // runner has taken when the caller has run out of core ids is withdrawn,
-  // so a runner that the host has not scheduled yet never delays the join
-  // (a 2-vCPU VM shared with builds does that often). With 1 host thread
+  // core id, but on at most host_threads host threads. The core ids are cut
+  // into host_threads blocks of consecutive ids (split_range): the calling
+  // thread runs the first block from core 0 up, runner thread r block r + 1;
+  // whoever finishes its block takes the remaining ids of the others from
+  // their ends, and an offer no runner has taken when the caller has run out
+  // of ids is withdrawn, so a runner that the host has not scheduled yet
+  // never delays the join (a 2-vCPU VM shared with builds does that often),
+  // and neighbouring cores mostly share a host thread. With 1 host thread
   // nothing is woken. fn must not call barrier() (ErrorCode::internal).
   // Exceptions and fork_count() as for fork().
   void fork_independent(CoreFunction fn);
@@ -113,7 +115,11 @@ class ClusterTeam {
   template <typename Ready>
   void wait_on(CoreSlot& slot, bool spin, Ready&& ready);
   static void wake(CoreSlot& slot);
-  void run_claimed_cores();
+  // A core id of fork_independent() block `block`, from its front or its
+  // back, or -1 when the block is used up.
+  int claim(int block, bool front);
+  void run_core(int core);
+  void run_blocks(int own_block);
   void run_full_fork_core(int core_id);
   int core_of_this_thread() const;  // -1 outside the team
   void check_not_nested(const char* what) const;
@@ -134,8 +140,14 @@ class ClusterTeam {
   std::array<std::exception_ptr, kMaxCores> errors_{};  // slot per core, read after join
 
   std::atomic<int> remaining_{0};  // fork(): cores still running
-  std::atomic<int> next_core_{0};  // fork_independent(): next core id to claim
-  CoreSlot joiner_;                // the caller waiting for a join (mutex, cv, sleeping)
+  // fork_independent(): the unclaimed ids [begin, end) of every block,
+  // packed as begin << 16 | end, and the number of blocks.
+  struct alignas(64) Block {
+    std::atomic<uint32_t> ids{0};
+  };
+  std::array<Block, kMaxCores> blocks_{};
+  int num_blocks_ = 0;
+  CoreSlot joiner_;  // the caller waiting for a join (mutex, cv, sleeping)
 
   std::atomic<int> arrived_{0};  // cores waiting in the current barrier
 
