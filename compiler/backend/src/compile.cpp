@@ -258,13 +258,6 @@ fb::OpParamsUnion to_union(const ir::OpParams& p) {
   return u;
 }
 
-fb::DmaTransfer to_fb_transfer(const Transfer& t) {
-  return fb::DmaTransfer(static_cast<fb::MemLevel>(t.src_level), t.src_offset,
-                         static_cast<fb::MemLevel>(t.dst_level), t.dst_offset, t.inner_bytes,
-                         t.count_1, t.src_stride_1, t.dst_stride_1, t.count_2, t.src_stride_2,
-                         t.dst_stride_2);
-}
-
 uint64_t rounded(double cycles) {
   return static_cast<uint64_t>(cycles + 0.5);
 }
@@ -383,7 +376,7 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
                          1,
                          0,
                          0};
-        node->l3_prefetch.push_back(to_fb_transfer(t));
+        node->l3_prefetch.push_back(plan::to_fb(t));
         l3 = transfer_cycles(target.l3_l2, t);
       }
       node->segment = std::move(seg);
@@ -429,8 +422,8 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
         fbuf->bytes_per_core = b.bytes_per_core;
         ft->buffers.push_back(std::move(fbuf));
       }
-      for (const Transfer& t : tile.dma_in) ft->dma_in.push_back(to_fb_transfer(t));
-      for (const Transfer& t : tile.dma_out) ft->dma_out.push_back(to_fb_transfer(t));
+      for (const Transfer& t : tile.dma_in) ft->dma_in.push_back(plan::to_fb(t));
+      for (const Transfer& t : tile.dma_out) ft->dma_out.push_back(plan::to_fb(t));
       ft->cycles = std::make_unique<fb::TileCyclesT>();
       ft->cycles->compute = rounded(tile.time.compute);
       ft->cycles->dma_in = rounded(tile.time.dma_in);

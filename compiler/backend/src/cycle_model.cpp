@@ -60,9 +60,9 @@ double team_overhead(const KernelCost& c) {
 }  // namespace
 
 double transfer_cycles(const DmaCost& cost, const Transfer& t) {
-  if (t.bytes() == 0) return 0;
-  return cost.setup_cycles + static_cast<double>(t.rows() - 1) * cost.row_cycles +
-         static_cast<double>(t.bytes()) / cost.bytes_per_cycle;
+  if (transfer_bytes(t) == 0) return 0;
+  return cost.setup_cycles + static_cast<double>(transfer_rows(t) - 1) * cost.row_cycles +
+         static_cast<double>(transfer_bytes(t)) / cost.bytes_per_cycle;
 }
 
 double conv2d_cycles(const Target& target, KernelId kernel, const kernels::Conv2dParams& p,

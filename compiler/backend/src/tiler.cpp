@@ -576,20 +576,6 @@ LayerTiling LayerTiler::run() {
 
 }  // namespace
 
-const char* buffer_kind_name(BufferKind k) {
-  switch (k) {
-    case BufferKind::input: return "input";
-    case BufferKind::input2: return "input2";
-    case BufferKind::weights: return "weights";
-    case BufferKind::requant: return "requant";
-    case BufferKind::bias: return "bias";
-    case BufferKind::output: return "output";
-    case BufferKind::im2col: return "im2col";
-    case BufferKind::psum: return "psum";
-  }
-  return "unknown";
-}
-
 ParamLayout param_layout(const ir::Op& op) {
   ParamLayout l;
   if (op.type == ir::OpType::add || op.type == ir::OpType::maxpool) return l;

@@ -20,29 +20,12 @@
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
+#include "wren/schema/plan_types.h"
 
 namespace wren::backend {
 
-enum class MemLevel : uint8_t { l1 = 0, l2 = 1, l3 = 2 };
-
-// The plan's DMA transfer (schema DmaTransfer): count_2 x count_1 runs of
-// inner_bytes, offsets absolute in each level's arena.
-struct Transfer {
-  MemLevel src_level = MemLevel::l2;
-  uint32_t src_offset = 0;
-  MemLevel dst_level = MemLevel::l1;
-  uint32_t dst_offset = 0;
-  uint32_t inner_bytes = 0;
-  uint32_t count_1 = 1;
-  uint32_t src_stride_1 = 0;
-  uint32_t dst_stride_1 = 0;
-  uint32_t count_2 = 1;
-  uint32_t src_stride_2 = 0;
-  uint32_t dst_stride_2 = 0;
-
-  uint64_t bytes() const { return uint64_t{inner_bytes} * count_1 * count_2; }
-  uint64_t rows() const { return uint64_t{count_1} * count_2; }
-};
+using plan::MemLevel;
+using plan::Transfer;
 
 // setup + (rows - 1) * row_cycles + bytes / bandwidth (a 1-D copy has one row).
 double transfer_cycles(const DmaCost& cost, const Transfer& t);

@@ -27,9 +27,8 @@
 
 namespace wren::backend {
 
-// Mirrors schema BufferKind.
-enum class BufferKind : uint8_t { input, input2, weights, requant, bias, output, im2col, psum };
-const char* buffer_kind_name(BufferKind k);
+using plan::buffer_kind_name;
+using plan::BufferKind;
 
 struct L1Buffer {
   BufferKind kind = BufferKind::input;
