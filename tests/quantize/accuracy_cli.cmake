@@ -59,3 +59,20 @@ string(JSON rmse GET "${fast_json}" steering_rmse)
 if(rmse GREATER 0.05 OR rmse EQUAL 0)
   message(FATAL_ERROR "steering RMSE ${rmse} on the Himax frames: expected in (0, 0.05]")
 endif()
+
+# --flight-tof: every camera frame of a flight is paired with a ToF frame.
+file(GLOB frames "${DATA}/data/flights/A0/images/*.jpeg")
+list(LENGTH frames frame_count)
+execute_process(COMMAND "${WREN}" accuracy "${plan}" --float "${model}"
+                        --images "${DATA}/data/flights/A0/images" --flight-tof --no-layers
+                        --format json --quiet
+                RESULT_VARIABLE code OUTPUT_VARIABLE flight_json ERROR_VARIABLE err)
+if(NOT code EQUAL 0)
+  message(FATAL_ERROR "wren accuracy --flight-tof: exit ${code}: ${err}")
+endif()
+string(JSON images GET "${flight_json}" images)
+string(JSON command_images GET "${flight_json}" command_images)
+if(frame_count EQUAL 0 OR NOT images EQUAL frame_count OR NOT command_images EQUAL frame_count)
+  message(FATAL_ERROR "--flight-tof on A0: ${images} images, ${command_images} with ToF, "
+                      "expected ${frame_count}")
+endif()
