@@ -85,11 +85,6 @@ FloatExecutor::FloatExecutor(const FloatGraph& graph) : graph_(graph) {
 }
 
 std::vector<std::vector<float>> FloatExecutor::run(std::span<const float> input) const {
-  return run(input, OpHook{});
-}
-
-std::vector<std::vector<float>> FloatExecutor::run(std::span<const float> input,
-                                                   const OpHook& after_op) const {
   const FloatTensor& in_t = graph_.tensor(graph_.input);
   if (static_cast<long long>(input.size()) != in_t.shape.elements()) {
     fail(ErrorCode::invalid_data, "float model '{}': input has {} values, expected {}", graph_.name,
@@ -139,7 +134,6 @@ std::vector<std::vector<float>> FloatExecutor::run(std::span<const float> input,
       }
     }
     clamp_all(out, op.lo, op.hi);
-    if (after_op) after_op(i, out);
     outputs.push_back(std::move(out));
     value[static_cast<std::size_t>(op.output)] = &outputs.back();
   }

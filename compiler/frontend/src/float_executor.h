@@ -3,7 +3,6 @@
 // activations of the quantizer. Checked against OpenCV DNN (tests/quantize).
 #pragma once
 
-#include <functional>
 #include <span>
 #include <vector>
 
@@ -19,10 +18,6 @@ class FloatExecutor {
   // `input` is the network input in HWC order (already normalised). Returns
   // the output of ops[i] at index i, each in HWC order.
   std::vector<std::vector<float>> run(std::span<const float> input) const;
-  // The same, calling `after_op(i, output)` on each op's output before the
-  // next op reads it (fake quantization of activations during calibration).
-  using OpHook = std::function<void(std::size_t op, std::vector<float>& output)>;
-  std::vector<std::vector<float>> run(std::span<const float> input, const OpHook& after_op) const;
 
   const FloatGraph& graph() const { return graph_; }
 
