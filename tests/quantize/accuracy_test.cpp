@@ -4,7 +4,8 @@
 // DNN), CNN class (eta = 0.1) identical on >= 99 % of the images. Every 6th
 // flight frame keeps the test short; `wren accuracy` measures the full set.
 // The class-agreement goal is not met yet (97.99 % here, 98.32 % on the full
-// set, issue 7 stays open): the first test guards the agreement reached so
+// set, issue 7 stays open; the flips are images within ~0.01 of ±eta, moved
+// by the 8-bit activation noise, see README): the first test guards the agreement reached so
 // far against regressions, the disabled one states the goal and is run with
 // --gtest_also_run_disabled_tests.
 #include <gtest/gtest.h>

@@ -6,8 +6,10 @@
 //   frontend::AccuracyReport r = frontend::measure_accuracy(graph, "pulp_dronet_v2.onnx", images,
 //   o);
 //
-// The quantized network runs through run_quantized(), the one integer runner
-// (today the IR reference executor; the plan runtime plugs in there).
+// measure_accuracy() runs the quantized graph with the IR reference executor
+// (run_quantized()). `wren accuracy` measures the compiled plan on the
+// runtime instead (the front end does not depend on the runtime) and feeds
+// the same AccuracyMeter; tests/quantize checks that both give the same bits.
 #pragma once
 
 #include <filesystem>
