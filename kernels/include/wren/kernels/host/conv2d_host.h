@@ -17,10 +17,9 @@
 // reference's bits; requantization is kernels::requantize, then the
 // saturating store of conv2d_ref.
 //
-// Without VNNI (Isa::avx2) the same row split runs the cluster kernel
-// conv2d_im2col_ho at its AVX2 level (int16-widened vpmaddwd on the
-// original O-H-W-I weights, two im2col columns per core): GCC does not
-// vectorise the packed loop well without vpdpbusd.
+// Without VNNI (Isa::avx2) the weights are packed as int16 pairs
+// [out_c / 16][K / 2][16][2] and the unfolded block is widened to int16:
+// vpmaddwd adds two exact products into int32, the same sums as vpdpbusd.
 #pragma once
 
 #include <cstddef>
@@ -50,7 +49,7 @@ struct PackedConv2d {
   std::vector<int8_t> weights;             // [oc_pad / 16][k4 / 4][16][4], zero padded
   std::vector<int32_t> weight_sums;        // per output channel
   std::vector<int32_t> offset_correction;  // -128 * weight_sums (mod 2^32), for int8 inputs
-  std::vector<int8_t> weights_ohwi;        // Isa::avx2 only: a copy of the original weights
+  std::vector<int16_t> weights16;          // Isa::avx2 only: [oc_pad / 16][k4 / 2][16][2]
 };
 
 // Throws Error(internal) when `p` is not supported or `isa` is not available.
