@@ -9,8 +9,10 @@
 // outside [0, in_h) x [0, in_w) contributing zero (zero padding).
 //
 // The optimised variants compute the same bits as conv2d_ref for every core
-// count; each core computes the part of the output its split dimension gives
-// it (see parallel_split.h) and touches nothing else.
+// count and at every SIMD level (KernelCtx::isa: portable loops, AVX2
+// int16-widened vpmaddwd, AVX-512 VNNI vpdpbusd / vpdpwssd, all exact);
+// each core computes the part of the output its split dimension gives it
+// (see parallel_split.h), uses only its scratch slice and touches nothing else.
 //
 // Preconditions (checked once, at bind time, by the caller): p passes
 // validate_conv2d(), the buffers have the sizes listed in Conv2dData, the

@@ -27,6 +27,8 @@ std::string validate_pool2d(const Pool2dParams& p);
 std::string validate_maxpool(const Pool2dParams& p);
 
 void maxpool_ref(const Pool2dParams& p, const void* in, void* out);
+// Split over output rows; AVX2 (32 channels per vector) when ctx's SIMD
+// level allows, the same bits at every level.
 void maxpool_ho(const KernelCtx& ctx, const Pool2dParams& p, const void* in, void* out);
 
 void avgpool_ref(const Pool2dParams& p, const RequantView& rq, const void* in, void* out);
