@@ -29,17 +29,22 @@ void cpu_relax() {
 #endif
 }
 
-// Polls `ready` for up to kSpinMicros; true if it came true.
+// Polls `ready` for up to kSpinMicros; true if it came true. After the
+// first microsecond it yields between polls: if the thread it waits for was
+// preempted onto this CPU (a wake-up often lands there), that one runs.
 template <typename Ready>
 bool spin_until(Ready& ready) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::microseconds(ClusterTeam::kSpinMicros);
+  const auto start = std::chrono::steady_clock::now();
+  const auto yield_from = start + std::chrono::microseconds(1);
+  const auto deadline = start + std::chrono::microseconds(ClusterTeam::kSpinMicros);
   for (;;) {
-    for (int i = 0; i < 64; ++i) {
+    for (int i = 0; i < 32; ++i) {
       if (ready()) return true;
       cpu_relax();
     }
-    if (std::chrono::steady_clock::now() >= deadline) return ready();
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return ready();
+    if (now >= yield_from) std::this_thread::yield();
   }
 }
 
@@ -173,6 +178,10 @@ void ClusterTeam::fork_independent(CoreFunction fn, int max_host_threads) {
   job_ = &fn;
   errors_.fill(nullptr);
   num_blocks_ = std::clamp(max_host_threads, 1, host_threads_);
+  if (serial_forks_left_ > 0) {
+    --serial_forks_left_;
+    num_blocks_ = 1;
+  }
   for (int b = 0; b < num_blocks_; ++b) {
     const kernels::Range r = kernels::split_range(num_cores_, b, num_blocks_);
     // Core 0 is this thread's: claimed before any runner can look.
@@ -186,14 +195,36 @@ void ClusterTeam::fork_independent(CoreFunction fn, int max_host_threads) {
     slot.offer.store(kOffered);  // publishes job_, errors_ and the blocks
     wake(slot);
   }
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = runners > 0 ? Clock::now() : Clock::time_point{};
   run_core(0);
   run_blocks(0);
   // Withdraw the offers nobody took; wait for the runners that took one.
+  Clock::time_point idle{};
   for (int r = 0; r < runners; ++r) {
     CoreSlot& slot = slots_[static_cast<size_t>(r)];
     int offered = kOffered;
-    if (slot.offer.compare_exchange_strong(offered, kNoOffer)) continue;
+    if (slot.offer.compare_exchange_strong(offered, kNoOffer)) {
+      // The runner did not get to it during the whole fork: after a few in
+      // a row, it is not getting a CPU (or sleeps for good reason).
+      if (++withdrawn_in_a_row_ >= kWithdrawnOffersForSerial) {
+        withdrawn_in_a_row_ = 0;
+        serial_forks_left_ = kSerialForksAfterStall;
+      }
+      continue;
+    }
+    withdrawn_in_a_row_ = 0;
+    if (idle == Clock::time_point{}) idle = Clock::now();
     wait_on(joiner_, spin_, [&] { return slot.offer.load() == kNoOffer; });
+  }
+  if (idle != Clock::time_point{}) {
+    // Waiting longer than this thread worked (and than a wake-up takes)
+    // means a runner was descheduled holding a core id: the host is
+    // oversubscribed, so the next forks run here alone, then it tries again.
+    const Clock::time_point end = Clock::now();
+    if (end - idle >
+        std::max<Clock::duration>(idle - start, std::chrono::microseconds(kSpinMicros)))
+      serial_forks_left_ = kSerialForksAfterStall;
   }
   finish_fork();
 }
@@ -230,14 +261,18 @@ void ClusterTeam::core_main(int core_id) {
   // Only fork_independent() runners poll: the others wake for fork() alone.
   const bool spin = spin_ && core_id < host_threads_ - 1;
   uint64_t seen_generation = 0;
+  bool late = false;  // the last offer was withdrawn before this thread got to it
   for (;;) {
-    wait_on(slot, spin, [&] {
+    // A runner too late for the last offer does not poll: it would only take
+    // CPU time from the caller.
+    wait_on(slot, spin && !late, [&] {
       return slot.offer.load() == kOffered || slot.fork_generation.load() != seen_generation ||
              slot.stopping.load();
     });
     if (slot.stopping.load()) return;
     int offered = kOffered;
     if (slot.offer.compare_exchange_strong(offered, kTaken)) {
+      late = false;
       slot.independent = true;
       run_blocks(core_id + 1);
       slot.independent = false;
@@ -247,7 +282,10 @@ void ClusterTeam::core_main(int core_id) {
       continue;
     }
     const uint64_t generation = slot.fork_generation.load();
-    if (generation == seen_generation) continue;  // the offer was withdrawn
+    if (generation == seen_generation) {  // the offer was withdrawn
+      late = true;
+      continue;
+    }
     seen_generation = generation;
     run_full_fork_core(core_id);
   }

@@ -52,6 +52,10 @@ class ClusterTeam {
   static constexpr int kMaxCores = 8;
   // The longest a thread polls before it blocks (see the contract).
   static constexpr int kSpinMicros = 50;
+  // fork_independent() calls that stay on the caller after a stalled join
+  // or kWithdrawnOffersForSerial withdrawn offers in a row.
+  static constexpr int kSerialForksAfterStall = 64;
+  static constexpr int kWithdrawnOffersForSerial = 3;
 
   // num_cores in 1..8; host_threads >= 1 (clamped to num_cores), or 0 for
   // min(num_cores, host hardware threads). Bad values: ErrorCode::invalid_config.
@@ -82,8 +86,13 @@ class ClusterTeam {
   // of ids is withdrawn, so a runner that the host has not scheduled yet
   // never delays the join (a 2-vCPU VM shared with builds does that often),
   // and neighbouring cores mostly share a host thread. With 1 host thread
-  // nothing is woken. fn must not call barrier() (ErrorCode::internal).
-  // Exceptions and fork_count() as for fork().
+  // nothing is woken. When the host is oversubscribed (the caller had to
+  // wait for a runner longer than it worked itself and than kSpinMicros, or
+  // kWithdrawnOffersForSerial offers in a row were not taken), the next
+  // kSerialForksAfterStall calls run on the caller alone: a polling runner
+  // that gets no CPU in time only takes CPU from the caller. fn must not
+  // call barrier() (ErrorCode::internal). Exceptions and fork_count() as for
+  // fork().
   void fork_independent(CoreFunction fn);
   // The same on at most max_host_threads (>= 1, capped at host_threads)
   // host threads: for work too small to repay waking a thread.
@@ -147,7 +156,9 @@ class ClusterTeam {
   };
   std::array<Block, kMaxCores> blocks_{};
   int num_blocks_ = 0;
-  CoreSlot joiner_;  // the caller waiting for a join (mutex, cv, sleeping)
+  int serial_forks_left_ = 0;   // caller_mutex_: see kSerialForksAfterStall
+  int withdrawn_in_a_row_ = 0;  // caller_mutex_
+  CoreSlot joiner_;             // the caller waiting for a join (mutex, cv, sleeping)
 
   std::atomic<int> arrived_{0};  // cores waiting in the current barrier
 
