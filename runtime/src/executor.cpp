@@ -120,7 +120,7 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
   }
   if (emulate) {
     team_ = std::make_unique<ClusterTeam>(options_.cores, options_.host_threads);
-    dma_ = std::make_unique<DmaEngine>(memories_);
+    dma_ = std::make_unique<DmaEngine>(memories_, DmaOptions{options_.dma_worker_min_bytes});
     live_.reserve(3 * kNumBufferKinds);
   } else {
     const int threads = fast_threads(options_.host_threads);

@@ -112,6 +112,8 @@ TEST(Counters, L3StreamedWeightsEqualTheReport) {
   ASSERT_GT(streamed, 0) << "the test needs weights in L3";
   expect_counters_match_report(bytes, ExecOptions{.cores = 2, .host_threads = 2, .checked = true});
   expect_counters_match_report(bytes, ExecOptions{.cores = 8, .host_threads = 1});
+  expect_counters_match_report(
+      bytes, ExecOptions{.cores = 8, .host_threads = 2, .dma_worker_min_bytes = 0});
 }
 
 TEST(Counters, L3StreamedWeightsGiveTheReferenceBits) {

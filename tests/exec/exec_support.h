@@ -43,8 +43,9 @@ inline std::span<const std::byte> as_bytes(const ir::TensorData& t) {
 }
 
 inline std::string describe(const runtime::ExecOptions& o) {
-  return fmt::format("{} cores {} threads {}{}", runtime::exec_mode_name(o.mode), o.cores,
-                     o.host_threads, o.checked ? " checked" : "");
+  return fmt::format("{} cores {} threads {}{}{}", runtime::exec_mode_name(o.mode), o.cores,
+                     o.host_threads, o.checked ? " checked" : "",
+                     o.dma_worker_min_bytes == 0 ? " dma worker" : "");
 }
 
 // Element-by-element comparison of a layer with the reference; names the

@@ -80,20 +80,24 @@ class GoldenExec : public ::testing::Test {
   static void run_matrix(const Model& m, uint32_t budget) {
     // Across the three budgets every core count and thread count appears in
     // both modes (fast mode runs host threads only).
+    // Half of them with the DMA worker thread performing every transfer.
     struct Config {
       int cores, threads;
-      bool checked;
+      bool checked, dma_worker;
     };
-    const std::map<uint32_t, std::vector<Config>> emulate{{64000u, {{8, 8, true}, {1, 1, false}}},
-                                                          {32000u, {{2, 2, true}, {8, 2, false}}},
-                                                          {16000u, {{8, 1, true}, {2, 1, false}}}};
+    const std::map<uint32_t, std::vector<Config>> emulate{
+        {64000u, {{8, 8, true, true}, {1, 1, false, false}}},
+        {32000u, {{2, 2, true, false}, {8, 2, false, true}}},
+        {16000u, {{8, 1, true, true}, {2, 1, false, false}}}};
     const std::map<uint32_t, int> fast_threads{{64000u, 8}, {32000u, 2}, {16000u, 1}};
     for (const Config& c : emulate.at(budget)) {
       expect_golden(m, budget,
                     ExecOptions{.mode = ExecMode::emulate,
                                 .cores = c.cores,
                                 .host_threads = c.threads,
-                                .checked = c.checked});
+                                .checked = c.checked,
+                                .dma_worker_min_bytes =
+                                    c.dma_worker ? 0 : runtime::DmaOptions::kWaitersOnly});
     }
     expect_golden(m, budget,
                   ExecOptions{.mode = ExecMode::fast, .host_threads = fast_threads.at(budget)});

@@ -51,11 +51,15 @@ TEST(RandomNets, TiledEmulationEqualsReferenceEqualsFast) {
     SCOPED_TRACE(fmt::format("net {} seed {} budget {} cores {} threads {}", n, seed, budget, cores,
                              threads));
     {
-      runtime::Executor ex = make_executor(plan, ExecOptions{.mode = ExecMode::emulate,
-                                                             .cores = cores,
-                                                             .host_threads = threads,
-                                                             .checked = true,
-                                                             .keep_layer_outputs = true});
+      // Every other net with the DMA worker thread performing the transfers.
+      runtime::Executor ex = make_executor(
+          plan,
+          ExecOptions{.mode = ExecMode::emulate,
+                      .cores = cores,
+                      .host_threads = threads,
+                      .checked = true,
+                      .keep_layer_outputs = true,
+                      .dma_worker_min_bytes = n % 2 == 0 ? 0 : runtime::DmaOptions::kWaitersOnly});
       expect_same_layers(ex.run(as_bytes(input)), expected);
       std::size_t tiles = 0;
       for (const auto& node : ex.plan().nodes) tiles += node.tiles.size();

@@ -62,6 +62,8 @@ struct DmaId {
 };
 
 struct DmaOptions {
+  // worker_min_bytes that never wakes the worker: waiters copy everything.
+  static constexpr uint64_t kWaitersOnly = UINT64_MAX;
   // Outstanding bytes from which the worker thread is woken to copy them.
   uint64_t worker_min_bytes = 64 * 1024;
 };

@@ -73,6 +73,12 @@ struct ExecOptions {
   bool checked = false;  // poison + guard zones (emulate)
   uint32_t poison_seed = Memories::kDefaultPoisonSeed;
   bool keep_layer_outputs = false;  // RunResult::layers holds every node's output
+  // emulate: DmaOptions::worker_min_bytes of the DMA engine. By default the
+  // waiting thread performs every transfer: the plan's one DMA FIFO puts a
+  // node's L3 prefetch before its first tile's dma_in, so the worker could
+  // not overlap it with compute and its hand-offs cost 0.05-0.5 ms per
+  // inference on a 2-vCPU host. 0 = the worker performs every transfer.
+  uint64_t dma_worker_min_bytes = DmaOptions::kWaitersOnly;
   // The SIMD level of the kernels (kernels/isa.h), both modes; default: the
   // best this CPU has. Every level gives the same bits.
   std::optional<kernels::host::Isa> isa = std::nullopt;
