@@ -1,5 +1,6 @@
 // Residual addition (add.h): the reference and the pixel-split variant, the
-// latter in int32 (portable or AVX2) when an interval bound proves it exact.
+// latter in int32 (portable or AVX2) when an interval bound proves it exact,
+// else in int64 (portable or AVX-512).
 #include "wren/kernels/add.h"
 
 #include <immintrin.h>
@@ -157,6 +158,57 @@ __attribute__((target("avx2"))) void add_elements_avx2(const AddParams& p, const
   add_elements_int32(p, in1, in2, out, i, end);
 }
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in the intrinsics
+#endif
+
+#define WREN_TARGET_AVX512 "avx512f,avx512bw,avx512dq,avx512vl"
+
+template <class T>
+__attribute__((target(WREN_TARGET_AVX512))) inline __m512i load8_epi64(const T* p) {
+  const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+  return std::is_signed_v<T> ? _mm512_cvtepi8_epi64(v) : _mm512_cvtepu8_epi64(v);
+}
+
+// A disabled stage is the identity {1, 0, 0}; vpmullq keeps the low 64 bits
+// of the product, exact because validate_add bounds every stage in int64.
+struct Stage64 {
+  __m512i mul, add;
+  __m128i shift;
+};
+
+__attribute__((target(WREN_TARGET_AVX512))) inline Stage64 stage64(const AddRequant& rq) {
+  return {_mm512_set1_epi64(rq.enabled ? rq.mul : 1), _mm512_set1_epi64(rq.enabled ? rq.add : 0),
+          _mm_cvtsi32_si128(rq.enabled ? rq.shift : 0)};
+}
+
+__attribute__((target(WREN_TARGET_AVX512))) inline __m512i apply64(const Stage64& st, __m512i x) {
+  return _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(x, st.mul), st.add), st.shift);
+}
+
+// int64 path (the formula's own width), 8 elements per step; the tail as
+// add_elements_int64.
+template <class T1, class T2, class TO>
+__attribute__((target(WREN_TARGET_AVX512))) void add_elements_avx512_int64(
+    const AddParams& p, const T1* in1, const T2* in2, TO* out, std::size_t begin, std::size_t end) {
+  const OutBounds<TO> b(p);
+  const Stage64 s1 = stage64(p.in1), s2 = stage64(p.in2), so = stage64(p.out);
+  const __m512i lo = _mm512_set1_epi64(b.lo), hi = _mm512_set1_epi64(b.hi);
+  std::size_t i = begin;
+  for (; i + 8 <= end; i += 8) {
+    const __m512i s =
+        _mm512_add_epi64(apply64(s1, load8_epi64(in1 + i)), apply64(s2, load8_epi64(in2 + i)));
+    const __m512i y = _mm512_min_epi64(_mm512_max_epi64(apply64(so, s), lo), hi);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), _mm512_cvtepi64_epi8(y));
+  }
+  add_elements_int64(p, in1, in2, out, i, end);
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
 template <class T>
 const T* as(const void* p) {
   return static_cast<const T*>(p);
@@ -189,12 +241,14 @@ void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const v
   const std::size_t end = static_cast<std::size_t>(px.end) * p.c;
   if (begin >= end) return;
   const bool int32 = add_fits_int32(p);
-  const bool avx2 = int32 && effective_isa(ctx) >= Isa::avx2;
+  const Isa isa = effective_isa(ctx);
   auto run = [&]<class T1, class T2, class TO>(const T1* a, const T2* b, TO* o) {
-    if (avx2) {
+    if (int32 && isa >= Isa::avx2) {
       add_elements_avx2(p, a, b, o, begin, end);
     } else if (int32) {
       add_elements_int32(p, a, b, o, begin, end);
+    } else if (isa >= Isa::avx512_vnni) {
+      add_elements_avx512_int64(p, a, b, o, begin, end);
     } else {
       add_elements_int64(p, a, b, o, begin, end);
     }

@@ -36,7 +36,8 @@ std::string validate_add(const AddParams& p);
 
 void add_ref(const AddParams& p, const void* in1, const void* in2, void* out);
 // Split over output pixels. When add_fits_int32(p), computed in int32
-// (AVX2 at ctx's SIMD level), else in int64 like the reference.
+// (AVX2 at ctx's SIMD level), else in int64 like the reference (AVX-512 at
+// the avx512_vnni level); the same bits on every path.
 void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const void* in2,
               void* out);
 
