@@ -432,5 +432,32 @@ TEST(ClusterTeamIndependent, ThreadCapBoundsTheHostThreadsUsed) {
   }
 }
 
+TEST(ClusterTeamIndependent, AStalledRunnerSendsTheNextForksToTheCaller) {
+  test::Watchdog watchdog(120s, "stalled runner");
+  ClusterTeam team(8, 2);
+  const std::thread::id caller = std::this_thread::get_id();
+  // Until a runner takes part: it then holds the join for 20 ms while the
+  // caller had nothing left to do, which is what a descheduled runner does.
+  bool stalled = false;
+  const auto give_up = std::chrono::steady_clock::now() + 30s;
+  while (!stalled && std::chrono::steady_clock::now() < give_up) {
+    std::atomic<bool> runner_ran{false};
+    team.fork_independent([&](int) {
+      if (std::this_thread::get_id() == caller) return;
+      runner_ran = true;
+      std::this_thread::sleep_for(20ms);
+    });
+    stalled = runner_ran;
+  }
+  ASSERT_TRUE(stalled) << "no runner took an offer in 30 s";
+  for (int i = 0; i < ClusterTeam::kSerialForksAfterStall; ++i) {
+    std::vector<std::thread::id> thread_of(8);
+    team.fork_independent(
+        [&](int core_id) { thread_of[static_cast<size_t>(core_id)] = std::this_thread::get_id(); });
+    EXPECT_EQ(std::set<std::thread::id>(thread_of.begin(), thread_of.end()), std::set{caller})
+        << "fork " << i << " after the stall";
+  }
+}
+
 }  // namespace
 }  // namespace wren::runtime
