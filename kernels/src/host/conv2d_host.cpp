@@ -376,8 +376,8 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
   const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
   const int n_blocks = pk.oc_pad / kLanes;
   // Two column buffers: block i + 1 is unfolded before block i is
-  // multiplied, so the dot products never load bytes still in flight in the
-  // store buffer (the short rows' overlapping stores defeat forwarding).
+  // multiplied, so the dot products do not read bytes stored just before
+  // (the short rows' overlapping stores cannot be forwarded to wider loads).
   uint8_t* cols[2] = {col, col + col_stride_bytes(pk)};
   // Isa::avx2: the current block widened to int16, after the two buffers.
   auto* col16 = reinterpret_cast<int16_t*>(col + 2 * col_stride_bytes(pk));

@@ -7,7 +7,8 @@
 //   team.fork([&](int core) { host_conv2d({core, cores, slice(core)}, packed, data); });
 //
 // Method: per core a block of 8 output pixels is unfolded (im2col) into
-// unsigned bytes; weights are repacked as [out_c / 16][K / 4][16][4] so that
+// unsigned bytes (two such buffers: the next block is unfolded before the
+// current one is multiplied); weights are repacked as [out_c / 16][K / 4][16][4] so that
 // one vpdpbusd multiplies 4 input bytes of a pixel with 4 weights of 16
 // output channels; an 8 pixel x 32 channel block keeps 16 accumulators.
 // vpdpbusd multiplies unsigned by signed bytes: int8 inputs are stored as
