@@ -2,3 +2,4 @@
 # include per subcommand.
 include(${CMAKE_CURRENT_SOURCE_DIR}/perceive.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/verify.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/bench.cmake)

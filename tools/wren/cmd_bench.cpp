@@ -23,7 +23,7 @@ namespace {
 struct BenchOptions {
   std::string plan;
   std::string input;
-  std::string mode = "fast";
+  std::string mode = "emulate";
   int cores = 8;
   int threads = 0;
   int iterations = 50;
@@ -91,7 +91,8 @@ void add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand("bench", "time inference of a plan (median and min latency)");
   cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
-  cmd->add_option("--mode", opts->mode, "fast (default) or emulate");
+  cmd->add_option("--mode", opts->mode,
+                  "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
   cmd->add_option("--iterations", opts->iterations, "timed runs (default 50)");
   cmd->add_option("--warmup", opts->warmup, "untimed runs first (default 5)");
   cmd->add_option("--cores", opts->cores, "emulated cluster cores (1..8)");
