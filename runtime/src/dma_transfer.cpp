@@ -41,16 +41,6 @@ void check_side(const Memories& memories, const char* side, MemLevel level, uint
 
 }  // namespace
 
-uint64_t transfer_rows(const DmaTransfer& t) {
-  return uint64_t{t.count_1} * t.count_2;
-}
-
-uint64_t transfer_bytes(const DmaTransfer& t) {
-  // Up to 2^96: saturate, validate_transfer() rejects such transfers anyway.
-  const uint64_t rows = transfer_rows(t);
-  return t.inner_bytes != 0 && rows > kNoExtent / t.inner_bytes ? kNoExtent : rows * t.inner_bytes;
-}
-
 std::string describe(const DmaTransfer& t) {
   return fmt::format("{}[{}] -> {}[{}], {} x {} x {} bytes, strides src {}/{} dst {}/{}",
                      mem_level_name(t.src_level), t.src_offset, mem_level_name(t.dst_level),

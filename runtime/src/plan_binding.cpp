@@ -127,25 +127,11 @@ KernelParams read_params(fb::OpParams type, const void* value, OpKind op, const 
   bad(w, "{}: params type {} does not match the node's op", what, static_cast<int>(type));
 }
 
-DmaTransfer to_transfer(const fb::DmaTransfer& t) {
-  return DmaTransfer{static_cast<MemLevel>(t.src_level()),
-                     t.src_offset(),
-                     static_cast<MemLevel>(t.dst_level()),
-                     t.dst_offset(),
-                     t.inner_bytes(),
-                     t.count_1(),
-                     t.src_stride_1(),
-                     t.dst_stride_1(),
-                     t.count_2(),
-                     t.src_stride_2(),
-                     t.dst_stride_2()};
-}
-
 DmaTransfer checked_transfer(const fb::DmaTransfer* f, MemLevel src, MemLevel dst,
                              const Memories& mem, const Where& w, const char* what,
                              std::size_t index) {
   if (f == nullptr) bad(w, "{}[{}] missing", what, index);
-  const DmaTransfer t = to_transfer(*f);
+  const DmaTransfer t = plan::from_fb(*f);
   if (t.src_level != src || t.dst_level != dst) {
     bad(w, "{}[{}]: {} -> {}, expected {} -> {}", what, index, mem_level_name(t.src_level),
         mem_level_name(t.dst_level), mem_level_name(src), mem_level_name(dst));
@@ -512,20 +498,6 @@ void schedule_tiles(BoundNode& node) {
 }
 
 }  // namespace
-
-const char* buffer_kind_name(BufferKind kind) {
-  switch (kind) {
-    case BufferKind::input: return "input";
-    case BufferKind::input2: return "input2";
-    case BufferKind::weights: return "weights";
-    case BufferKind::requant: return "requant";
-    case BufferKind::bias: return "bias";
-    case BufferKind::output: return "output";
-    case BufferKind::im2col: return "im2col";
-    case BufferKind::psum: return "psum";
-  }
-  return "unknown";
-}
 
 ArenaSizes plan_arena_sizes(const LoadedPlan& plan) {
   const fb::Plan& p = *plan.plan();

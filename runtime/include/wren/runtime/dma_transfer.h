@@ -1,13 +1,7 @@
-// One DMA transfer of a plan: a 1-D, 2-D or 3-D strided copy between two
-// memory levels (the same fields as the plan's flatbuffers table).
-//
-//   for i2 < count_2, i1 < count_1:
-//     copy inner_bytes from src_offset + i2 * src_stride_2 + i1 * src_stride_1
-//                       to   dst_offset + i2 * dst_stride_2 + i1 * dst_stride_1
-//
-// A 1-D copy has count_1 = count_2 = 1 (strides then unused); a 2-D copy has
-// count_2 = 1. Rows are copied in that loop order, each as if by memmove, so
-// the result is defined even when source and destination overlap.
+// DMA transfers of a plan (plan::Transfer, schema/plan_types.h): checks,
+// descriptions and the copy. Rows are copied in the transfer's loop order,
+// each as if by memmove, so the result is defined even when source and
+// destination overlap.
 #pragma once
 
 #include <cstdint>
@@ -17,26 +11,10 @@
 
 namespace wren::runtime {
 
-struct DmaTransfer {
-  MemLevel src_level = MemLevel::l2;
-  uint32_t src_offset = 0;
-  MemLevel dst_level = MemLevel::l1;
-  uint32_t dst_offset = 0;
-  uint32_t inner_bytes = 0;
-  uint32_t count_1 = 1;
-  uint32_t src_stride_1 = 0;
-  uint32_t dst_stride_1 = 0;
-  uint32_t count_2 = 1;
-  uint32_t src_stride_2 = 0;
-  uint32_t dst_stride_2 = 0;
-
-  friend bool operator==(const DmaTransfer&, const DmaTransfer&) = default;
-};
-
-// Bytes moved: inner_bytes * count_1 * count_2 (exact in 64 bits).
-uint64_t transfer_bytes(const DmaTransfer& t);
-// Rows (contiguous bursts) moved: count_1 * count_2.
-uint64_t transfer_rows(const DmaTransfer& t);
+// The plan's transfer type; transfer_bytes() and transfer_rows() come with it.
+using DmaTransfer = plan::Transfer;
+using plan::transfer_bytes;
+using plan::transfer_rows;
 
 // One line for messages: "L3[4096] -> L2[0], 2 x 3 x 64 bytes, strides src
 // 128/512 dst 64/192".

@@ -43,20 +43,14 @@
 #include <string_view>
 #include <vector>
 
+#include "wren/schema/plan_types.h"
+
 namespace wren::runtime {
 
-enum class MemLevel : uint8_t { l1 = 0, l2 = 1, l3 = 2 };
-inline constexpr int kNumMemLevels = 3;
-
-constexpr const char* mem_level_name(MemLevel level) {
-  return level == MemLevel::l1   ? "L1"
-         : level == MemLevel::l2 ? "L2"
-         : level == MemLevel::l3 ? "L3"
-                                 : "L?";
-}
-constexpr bool is_valid_mem_level(MemLevel level) {
-  return static_cast<uint8_t>(level) < kNumMemLevels;
-}
+using plan::is_valid_mem_level;
+using plan::kNumMemLevels;
+using plan::mem_level_name;
+using plan::MemLevel;
 
 struct ArenaSizes {
   uint64_t l1_bytes = 0;

@@ -45,10 +45,9 @@ namespace wren::runtime {
 using KernelParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
                                   kernels::LinearParams>;
 
-// Mirrors schema BufferKind.
-enum class BufferKind : uint8_t { input, input2, weights, requant, bias, output, im2col, psum };
-inline constexpr int kNumBufferKinds = 8;
-const char* buffer_kind_name(BufferKind kind);
+using plan::buffer_kind_name;
+using plan::BufferKind;
+using plan::kNumBufferKinds;
 
 struct BoundBuffer {
   bool present = false;
