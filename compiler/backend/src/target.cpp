@@ -34,7 +34,7 @@ class Reader {
 
   uint32_t bytes(std::string_view key) const {
     const double v = positive(key);
-    if (v != static_cast<double>(static_cast<uint64_t>(v)) || v > 4294967295.0) {
+    if (v > 4294967295.0 || v != static_cast<double>(static_cast<uint64_t>(v))) {
       fail(ErrorCode::invalid_config,
            "{}: key '{}' = {} must be a whole number of bytes below 2^32", source_, key, v);
     }
@@ -42,7 +42,8 @@ class Reader {
   }
   int count(std::string_view key) const {
     const double v = positive(key);
-    if (v != static_cast<double>(static_cast<int>(v)) || v > 1024) {
+    // The range first: converting an out-of-range double is undefined.
+    if (v > 1024 || v != static_cast<double>(static_cast<int>(v))) {
       fail(ErrorCode::invalid_config, "{}: key '{}' = {} must be a whole number in [1, 1024]",
            source_, key, v);
     }

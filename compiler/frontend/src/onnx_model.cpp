@@ -173,7 +173,8 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
   const auto check_name = [&](const std::string& name, const char* what, int index) {
     for (const char ch : name) {
       if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
-        fail(ErrorCode::invalid_model, "{}: {} {} has a name with a control character", file, what, index);
+        fail(ErrorCode::invalid_model, "{}: {} {} has a name with a control character", file, what,
+             index);
       }
     }
   };
@@ -184,7 +185,8 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
     for (const auto& v : g.node(i).input()) check_name(v, "an input of node", i);
     for (const auto& v : g.node(i).output()) check_name(v, "an output of node", i);
   }
-  for (int i = 0; i < g.initializer_size(); ++i) check_name(g.initializer(i).name(), "initializer", i);
+  for (int i = 0; i < g.initializer_size(); ++i)
+    check_name(g.initializer(i).name(), "initializer", i);
   for (int i = 0; i < g.input_size(); ++i) check_name(g.input(i).name(), "graph input", i);
   for (int i = 0; i < g.output_size(); ++i) check_name(g.output(i).name(), "graph output", i);
   for (const auto& t : g.initializer()) {
@@ -195,6 +197,13 @@ OnnxModel::OnnxModel(const std::filesystem::path& path) : path_(path) {
     if (!n.domain().empty() && n.domain() != "ai.onnx") {
       fail(ErrorCode::invalid_model, "{}: node {}: operator domain '{}' is not supported", file,
            node_label(i), n.domain());
+    }
+    // Lowerings read output(0) and, except for Constant, input(0).
+    if (n.output_size() == 0 || n.output(0).empty()) {
+      fail(ErrorCode::invalid_model, "{}: node {}: has no output", file, node_label(i));
+    }
+    if (n.op_type() != "Constant" && (n.input_size() == 0 || n.input(0).empty())) {
+      fail(ErrorCode::invalid_model, "{}: node {}: has no first input", file, node_label(i));
     }
     for (const auto& in_name : n.input()) {
       if (in_name.empty()) continue;  // omitted optional input
