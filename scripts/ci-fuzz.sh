@@ -14,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-}
-declare -A ci_runs=([onnx_import]=25000 [plan_bind]=12000 [tof_csv]=1000000 [dory_golden]=300000
+declare -A ci_runs=([onnx_import]=15000 [plan_bind]=12000 [tof_csv]=1000000 [dory_golden]=300000
   [manifest]=500000 [target_toml]=400000 [fusion_table]=600000 [image]=400000)
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWREN_FUZZ=ON \

@@ -17,4 +17,22 @@ const char* error_code_name(ErrorCode code) {
   return "unknown";
 }
 
+std::string escape_control_chars(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\r') {
+      out += "\\r";
+    } else if ((u < 0x20 && ch != '\t') || u == 0x7f) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 }  // namespace wren

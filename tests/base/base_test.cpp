@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  auto dir = fs::temp_directory_path() / ("wren_base_test_" + name + "_" + std::to_string(::getpid()));
+  auto dir =
+      fs::temp_directory_path() / ("wren_base_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -37,10 +38,15 @@ TEST(Error, CarriesCodeAndFormattedMessage) {
 }
 
 TEST(Error, ExitCodesAreDistinctAndNamed) {
-  const wren::ErrorCode codes[] = {
-      wren::ErrorCode::internal,     wren::ErrorCode::usage,        wren::ErrorCode::io,
-      wren::ErrorCode::invalid_model, wren::ErrorCode::invalid_data, wren::ErrorCode::does_not_fit,
-      wren::ErrorCode::invalid_plan, wren::ErrorCode::mismatch,     wren::ErrorCode::invalid_config};
+  const wren::ErrorCode codes[] = {wren::ErrorCode::internal,
+                                   wren::ErrorCode::usage,
+                                   wren::ErrorCode::io,
+                                   wren::ErrorCode::invalid_model,
+                                   wren::ErrorCode::invalid_data,
+                                   wren::ErrorCode::does_not_fit,
+                                   wren::ErrorCode::invalid_plan,
+                                   wren::ErrorCode::mismatch,
+                                   wren::ErrorCode::invalid_config};
   for (std::size_t i = 0; i < std::size(codes); ++i) {
     EXPECT_NE(static_cast<int>(codes[i]), 0);
     EXPECT_STRNE(wren::error_code_name(codes[i]), "unknown");
@@ -106,3 +112,21 @@ TEST(AtomicFile, UnwritableDirectoryIsAnIoError) {
 }
 
 }  // namespace
+
+namespace wren {
+namespace {
+
+TEST(Error, MessagesStayOneLineWhateverTheyQuote) {
+  const Error e(ErrorCode::invalid_config, "f.toml: 'a\nb\r\x01\x7f\tc' is not one of x, y");
+  EXPECT_EQ(std::string(e.what()), "f.toml: 'a\\nb\\r\\x01\\x7f\tc' is not one of x, y");
+  EXPECT_EQ(e.code(), ErrorCode::invalid_config);
+  try {
+    fail(ErrorCode::io, "{}: cannot read", "dir\nname");
+  } catch (const Error& f) {
+    EXPECT_EQ(std::string(f.what()), "dir\\nname: cannot read");
+  }
+  EXPECT_EQ(escape_control_chars("plain text, tab\tkept"), "plain text, tab\tkept");
+}
+
+}  // namespace
+}  // namespace wren

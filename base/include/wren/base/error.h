@@ -3,10 +3,11 @@
 // code. The codes are part of the CLI contract (README, "Exit codes").
 #pragma once
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
+#include <string_view>
 
 namespace wren {
 
@@ -24,9 +25,14 @@ enum class ErrorCode : int {
 
 const char* error_code_name(ErrorCode code);
 
+// `text` with every control character but tab escaped (\n, \r, \xNN), so
+// that a message quoting file contents stays one line.
+std::string escape_control_chars(std::string_view text);
+
 class Error : public std::runtime_error {
  public:
-  Error(ErrorCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  Error(ErrorCode code, const std::string& message)
+      : std::runtime_error(escape_control_chars(message)), code_(code) {}
   ErrorCode code() const { return code_; }
   int exit_code() const { return static_cast<int>(code_); }
 
@@ -41,10 +47,11 @@ template <typename... Args>
 }
 
 // For invariants whose violation is a bug in wren, not bad input.
-#define WREN_ASSERT(cond)                                                                 \
-  do {                                                                                    \
-    if (!(cond)) ::wren::fail(::wren::ErrorCode::internal, "internal error: {} ({}:{})", \
-                              #cond, __FILE__, __LINE__);                                 \
+#define WREN_ASSERT(cond)                                                                      \
+  do {                                                                                         \
+    if (!(cond))                                                                               \
+      ::wren::fail(::wren::ErrorCode::internal, "internal error: {} ({}:{})", #cond, __FILE__, \
+                   __LINE__);                                                                  \
   } while (0)
 
 }  // namespace wren
