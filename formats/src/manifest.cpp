@@ -226,6 +226,7 @@ ModelManifest parse_manifest(std::string_view text, const fs::path& origin_path)
   outputs.read("steering_index", p.decode.steering_index);
   outputs.read("collision_index", p.decode.collision_index);
   outputs.read("collision_sigmoid", p.decode.collision_sigmoid);
+  outputs.read("collision_quantum", p.decode.collision_quantum);
   outputs.finish();
 
   Section perception_section = section("perception");

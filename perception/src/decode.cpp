@@ -12,6 +12,11 @@ void validate_decode(const DecodeParams& p) {
     fail(ErrorCode::invalid_config, "decode: output quantum must be a positive number, got {}",
          p.quantum);
   }
+  if (!std::isfinite(p.collision_quantum) || p.collision_quantum < 0.0f) {
+    fail(ErrorCode::invalid_config,
+         "decode: collision quantum must be 0 (same as quantum) or a positive number, got {}",
+         p.collision_quantum);
+  }
   if (p.steering_index < 0 || p.collision_index < 0 || p.steering_index == p.collision_index) {
     fail(ErrorCode::invalid_config,
          "decode: head indices must be distinct and non-negative (steering {}, collision {})",
@@ -29,7 +34,8 @@ CnnOutputs decode_outputs(std::span<const int32_t> raw, const DecodeParams& p) {
   const float steering = static_cast<float>(raw[static_cast<size_t>(p.steering_index)]) * p.quantum;
   out.steering = std::clamp(steering, -1.0f, 1.0f);
   const float collision =
-      static_cast<float>(raw[static_cast<size_t>(p.collision_index)]) * p.quantum;
+      static_cast<float>(raw[static_cast<size_t>(p.collision_index)]) *
+      (p.collision_quantum > 0.0f ? p.collision_quantum : p.quantum);
   out.collision = p.collision_sigmoid ? 1.0f / (1.0f + std::exp(-collision)) : collision;
   return out;
 }

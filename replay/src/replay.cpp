@@ -57,22 +57,29 @@ class TempDir {
 p::PerceptionParams load_params(const ReplayOptions& o, const CnnStep& cnn) {
   p::PerceptionParams params;
   std::optional<float> quantum;
+  float collision_quantum = 0.0f;
   if (!o.manifest.empty()) {
     const formats::ModelManifest m = formats::load_manifest(o.manifest);
     params = m.perception;
     quantum = m.output_quantum;
+    collision_quantum = m.perception.decode.collision_quantum;
   } else if (const LoadedPlan loaded = load_plan_file(o.plan);
              loaded->post_nodes() != nullptr && loaded->post_nodes()->size() > 0) {
     // A plan compiled with --manifest carries its perception: replay what it would fly.
     params = runtime::read_post_nodes(*loaded.plan(), o.plan.string());
     quantum = params.decode.quantum;
+    collision_quantum = params.decode.collision_quantum;
   }
-  const runtime::BoundPlan& plan = cnn.executor().plan();
   if (!quantum) {
-    const double scale = plan.tensors[static_cast<std::size_t>(plan.outputs.front())].scale;
-    quantum = scale > 0 ? static_cast<float>(scale) : kDefaultQuantum;
+    // No quantum given: the plan's own output scales (float_ptq), or the default.
+    const runtime::BoundPlan& plan = cnn.executor().plan();
+    const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs.front())];
+    const double steering = out.scale_of(plan.steering_index);
+    const double collision = out.scale_of(plan.collision_index);
+    quantum = steering > 0 ? static_cast<float>(steering) : kDefaultQuantum;
+    if (collision > 0 && collision != steering) collision_quantum = static_cast<float>(collision);
   }
-  params.decode = cnn.decode_params(*quantum);
+  params.decode = cnn.decode_params(*quantum, collision_quantum);
   if (params.crop.width != cnn.input_width() || params.crop.height != cnn.input_height()) {
     fail(ErrorCode::invalid_config, "{}: crop {}x{} but the plan {} takes {}x{}",
          o.manifest.empty() ? std::string("default parameters") : o.manifest.string(),

@@ -1,6 +1,7 @@
 #include "wren/runtime/plan_binding.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -551,6 +552,15 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     if (!valid_dtype(f->dtype())) bad(top, "tensor {} '{}': unknown dtype", i, t.name);
     t.dtype = plan_params::to_kernel(f->dtype());
     t.scale = f->scale();
+    if (const auto* cs = f->channel_scales()) {
+      t.channel_scales.assign(cs->begin(), cs->end());
+      if (t.channel_scales.size() != static_cast<std::size_t>(std::max(f->c(), 0)))
+        bad(top, "tensor {} '{}': {} channel scales for {} channels", i, t.name,
+            t.channel_scales.size(), f->c());
+      for (double s : t.channel_scales)
+        if (!(std::isfinite(s) && s > 0.0))
+          bad(top, "tensor {} '{}': channel scale {} is not a positive number", i, t.name, s);
+    }
     t.offset = f->offset(), t.bytes = f->bytes();
     if (t.h <= 0 || t.w <= 0 || t.c <= 0)
       bad(top, "tensor {} '{}': shape {}x{}x{}", i, t.name, t.h, t.w, t.c);
@@ -578,6 +588,14 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     bp.steering_index = h->steering_index();
     bp.collision_index = h->collision_index();
     bp.collision_sigmoid = h->collision_sigmoid();
+  }
+  // Per-channel output scales are read at the head indices.
+  for (int id : bp.outputs) {
+    const BoundTensor& t = bp.tensors[static_cast<std::size_t>(id)];
+    if (t.channel_scales.empty()) continue;
+    for (int index : {bp.steering_index, bp.collision_index})
+      if (index < 0 || index >= t.c)
+        bad(top, "output '{}': head index {} outside its {} channel scales", t.name, index, t.c);
   }
 
   // Nodes.

@@ -59,6 +59,7 @@ p::DecodeParams read_decode(const fb::Plan& plan, const std::string& source) {
   d.steering_index = t.steering_index();
   d.collision_index = t.collision_index();
   d.collision_sigmoid = t.collision_sigmoid();
+  d.collision_quantum = t.collision_quantum();
   return d;
 }
 

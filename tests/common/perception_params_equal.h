@@ -24,6 +24,7 @@ inline void expect_perception_params_equal(const perception::PerceptionParams& a
   EXPECT_EQ(a.decode.steering_index, b.decode.steering_index);
   EXPECT_EQ(a.decode.collision_index, b.decode.collision_index);
   EXPECT_EQ(a.decode.collision_sigmoid, b.decode.collision_sigmoid);
+  EXPECT_EQ(a.decode.collision_quantum, b.decode.collision_quantum);
   EXPECT_EQ(a.local.sigma, b.local.sigma);
   EXPECT_EQ(a.local.max_range_mm, b.local.max_range_mm);
   EXPECT_EQ(a.local.invalid_zones, b.local.invalid_zones);

@@ -191,6 +191,26 @@ TEST(CorruptPlans, TensorIdOutOfRange) {
                       "out of range");
 }
 
+TEST(CorruptPlans, ChannelScalesMustMatchTheChannelsAndBePositive) {
+  const auto set_scales = [](std::vector<double> scales) {
+    return [scales](fb::PlanT& p) { p.tensors[static_cast<std::size_t>(p.outputs[0])]->channel_scales = scales; };
+  };
+  const auto channels = [](const std::vector<uint8_t>& bytes) {
+    auto plan = load_plan_bytes(bytes, "p").unpack();
+    return static_cast<std::size_t>(plan->tensors[static_cast<std::size_t>(plan->outputs[0])]->c);
+  };
+  const std::vector<uint8_t> plan = small_plan();
+  const std::size_t c = channels(plan);
+  ASSERT_GE(c, 2u);
+  EXPECT_FALSE(try_run(edited(plan, set_scales(std::vector<double>(c, 0.5))), ExecMode::fast))
+      << "one positive scale per channel binds";
+  expect_invalid_plan(edited(plan, set_scales(std::vector<double>(c + 1, 0.5))),
+                      "channel scales for");
+  std::vector<double> zero(c, 0.5);
+  zero[1] = 0.0;
+  expect_invalid_plan(edited(plan, set_scales(zero)), "is not a positive number");
+}
+
 TEST(CorruptPlans, HugeTargetArenaIsRefused) {
   expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }),
                       "l3_bytes");

@@ -68,10 +68,26 @@ TEST(Decode, HeadIndicesAndSigmoidSwitch) {
   EXPECT_EQ(out.collision, 0.5f);
 }
 
+TEST(Decode, CollisionHeadHasItsOwnQuantumWhenGiven) {
+  DecodeParams p;
+  p.collision_sigmoid = false;
+  p.quantum = 0.25f;
+  const std::vector<int32_t> raw{2, 3};
+  EXPECT_EQ(decode_outputs(raw, p).collision, 0.75f) << "0: the steering quantum";
+  p.collision_quantum = 0.5f;
+  const CnnOutputs out = decode_outputs(raw, p);
+  EXPECT_EQ(out.steering, 0.5f);
+  EXPECT_EQ(out.collision, 1.5f);
+}
+
 TEST(Decode, RejectsBadParamsAndShortOutputs) {
   DecodeParams p;
   p.quantum = 0.0f;
   test::expect_error([&] { validate_decode(p); }, ErrorCode::invalid_config, {"quantum"});
+  p = DecodeParams{};
+  p.collision_quantum = -1.0f;
+  test::expect_error([&] { validate_decode(p); }, ErrorCode::invalid_config,
+                     {"collision quantum", "-1"});
   p = DecodeParams{};
   p.collision_index = 0;
   test::expect_error([&] { validate_decode(p); }, ErrorCode::invalid_config, {"distinct"});

@@ -36,6 +36,7 @@ quantum = 0.0005
 steering_index = 1
 collision_index = 0
 collision_sigmoid = false
+collision_quantum = 0.002
 [perception]
 mode = "local"
 [local_perception]

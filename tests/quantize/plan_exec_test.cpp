@@ -102,8 +102,11 @@ TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
   runtime::Executor ex(copy_plan(), fast);
   const runtime::BoundPlan& plan = ex.plan();
   ASSERT_EQ(plan.outputs.size(), 1u);
-  EXPECT_EQ(plan.tensors[static_cast<std::size_t>(plan.outputs[0])].scale,
-            g.tensor(g.outputs[0]).scale);
+  const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs[0])];
+  EXPECT_EQ(out.scale, g.tensor(g.outputs[0]).scale);
+  ASSERT_EQ(out.channel_scales.size(), 2u) << "one dequantization scale per FC row";
+  EXPECT_EQ(out.channel_scales, g.tensor(g.outputs[0]).channel_scales);
+  EXPECT_EQ(out.scale_of(plan.steering_index), g.tensor(g.outputs[0]).channel_scales[0]);
   EXPECT_EQ(ex.input_tensor().scale, g.tensor(g.input).scale);
   EXPECT_EQ(plan.steering_index, g.heads.steering_index);
   EXPECT_EQ(plan.collision_index, g.heads.collision_index);

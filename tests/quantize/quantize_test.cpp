@@ -26,7 +26,13 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
   for (const ir::Op& op : g.ops) {
     SCOPED_TRACE(op.name);
     const ir::Tensor& out = g.tensor(op.output);
-    EXPECT_GT(out.scale, 0.0) << "every tensor carries its real scale";
+    if (op.type == ir::OpType::linear) {
+      ASSERT_EQ(out.channel_scales.size(), 2u) << "the FC output is scaled per row";
+      for (double s : out.channel_scales) EXPECT_GT(s, 0.0);
+    } else {
+      EXPECT_GT(out.scale, 0.0) << "every tensor carries its real scale";
+      EXPECT_TRUE(out.channel_scales.empty());
+    }
     switch (op.type) {
       case ir::OpType::conv2d: {
         ++convs;
@@ -69,6 +75,20 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
       case ir::OpType::linear:
         EXPECT_EQ(op.linear().out_type, DType::i32);
         EXPECT_EQ(op.bias.size(), 2u);
+        // Each row's scale comes from its own max: both rows reach +-127, and
+        // the real weights (int * scale / s_in) differ in range by ~2.8x.
+        for (std::size_t r = 0; r < 2; ++r) {
+          const auto row = op.weights.begin() +
+                           static_cast<std::ptrdiff_t>(r * op.linear().in_features);
+          int peak = 0;
+          for (auto it = row; it != row + op.linear().in_features; ++it) {
+            EXPECT_GE(*it, -127);
+            peak = std::max(peak, std::abs(static_cast<int>(*it)));
+          }
+          EXPECT_EQ(peak, 127) << "row " << r;
+        }
+        EXPECT_GT(out.channel_scales[1], 2.0 * out.channel_scales[0])
+            << "collision row spans more than twice the steering row";
         break;
       default: break;
     }

@@ -156,10 +156,11 @@ class TofSource {
 };
 
 fe::HeadValues plan_heads(const runtime::BoundPlan& plan, std::span<const int32_t> raw,
-                          double scale) {
+                          const runtime::BoundTensor& out) {
   fe::HeadValues h;
-  h.steering = raw[static_cast<std::size_t>(plan.steering_index)] * scale;
-  const double c = raw[static_cast<std::size_t>(plan.collision_index)] * scale;
+  h.steering = raw[static_cast<std::size_t>(plan.steering_index)] * out.scale_of(plan.steering_index);
+  const double c =
+      raw[static_cast<std::size_t>(plan.collision_index)] * out.scale_of(plan.collision_index);
   h.collision = plan.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
   return h;
 }
@@ -201,7 +202,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     fail(ErrorCode::invalid_plan, "{}: {} outputs, expected the one int32 head tensor", o.model,
          plan.outputs.size());
   const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs[0])];
-  if (!(out.scale > 0.0))
+  if (!(out.scale_of(plan.steering_index) > 0.0 && out.scale_of(plan.collision_index) > 0.0))
     fail(ErrorCode::invalid_plan,
          "{}: output '{}' has no dequantization scale (not a float_ptq plan?)", o.model, out.name);
   const runtime::BoundTensor& in = ex.input_tensor();
@@ -213,7 +214,8 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
   if (source.plan->post_nodes() != nullptr && source.plan->post_nodes()->size() > 0) {
     params = runtime::read_post_nodes(*source.plan.plan(), o.model);
   } else {
-    params.decode.quantum = static_cast<float>(out.scale);
+    params.decode.quantum = static_cast<float>(out.scale_of(plan.steering_index));
+    params.decode.collision_quantum = static_cast<float>(out.scale_of(plan.collision_index));
   }
 
   std::vector<fs::path> entries(o.images.begin(), o.images.end());
@@ -249,7 +251,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     std::memcpy(input.data(), img.pixels.data(), input.size());
     const runtime::RunResult& r = ex.run(input);
     const fe::HeadValues f = reference.run(img, input_scale);
-    const fe::HeadValues q = plan_heads(plan, r.outputs, out.scale);
+    const fe::HeadValues q = plan_heads(plan, r.outputs, out);
     meter.add_heads(f, q);
     if (layers_model) {
       const auto fl = layers_model->run(img, input_scale);
@@ -261,8 +263,10 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
         const auto node =
             std::find_if(plan.nodes.begin(), plan.nodes.end(),
                          [&](const runtime::BoundNode& n) { return n.name == l.name; });
-        const double scale = plan.tensors[static_cast<std::size_t>(node->output)].scale;
-        meter.add_layer(l.name, fl[it->second], l.values, scale);
+        const runtime::BoundTensor& t = plan.tensors[static_cast<std::size_t>(node->output)];
+        const std::span<const double> scales =
+            t.channel_scales.empty() ? std::span<const double>(&t.scale, 1) : t.channel_scales;
+        meter.add_layer(l.name, fl[it->second], l.values, scales);
       }
     }
     std::optional<perception::PerceptionOutput> cf, cq;

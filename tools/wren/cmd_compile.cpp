@@ -74,9 +74,13 @@ void run_compile(CompileOptions o) {
   if (manifest) {
     perception::PerceptionParams params = manifest->perception;
     // Float models: the output quantum comes from calibration, not the manifest.
-    if (!manifest->output_quantum && !graph.outputs.empty() &&
-        graph.tensors[graph.outputs.front()].scale > 0.0) {
-      params.decode.quantum = static_cast<float>(graph.tensors[graph.outputs.front()].scale);
+    if (!manifest->output_quantum && !graph.outputs.empty()) {
+      const ir::Tensor& out = graph.tensors[static_cast<std::size_t>(graph.outputs.front())];
+      const double steering = out.scale_of(graph.heads.steering_index);
+      const double collision = out.scale_of(graph.heads.collision_index);
+      if (steering > 0.0) params.decode.quantum = static_cast<float>(steering);
+      if (collision > 0.0 && collision != steering)
+        params.decode.collision_quantum = static_cast<float>(collision);
     }
     result.plan_bytes =
         backend::with_post_nodes(result.plan_bytes, params, manifest->fusion_table_file.string());

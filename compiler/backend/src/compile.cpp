@@ -303,6 +303,7 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
     ft->h = src.shape.h, ft->w = src.shape.w, ft->c = src.shape.c;
     ft->dtype = plan_params::to_fb(src.dtype);
     ft->scale = src.scale;
+    ft->channel_scales = src.channel_scales;
     ft->level = fb::MemLevel::l2;
     ft->bytes = static_cast<uint32_t>(tensor_bytes(src));
     const int b = mem.tensor_buffer[t];

@@ -36,6 +36,7 @@ std::unique_ptr<fb::DecodeParamsT> decode_table(const p::DecodeParams& d) {
   t->steering_index = d.steering_index;
   t->collision_index = d.collision_index;
   t->collision_sigmoid = d.collision_sigmoid;
+  t->collision_quantum = d.collision_quantum;
   return t;
 }
 
@@ -141,8 +142,10 @@ std::string describe(const fb::PostNode& n) {
                        c->camera_height(), c->width(), c->height(), c->top(), c->left());
   }
   if (const auto* d = n.decode()) {
-    return fmt::format("quantum {}, steering output {} clamped to [-1, 1], collision output {}{}",
-                       d->quantum(), d->steering_index(), d->collision_index(),
+    const std::string collision_quantum =
+        d->collision_quantum() > 0.0f ? fmt::format(" (quantum {})", d->collision_quantum()) : "";
+    return fmt::format("quantum {}, steering output {} clamped to [-1, 1], collision output {}{}{}",
+                       d->quantum(), d->steering_index(), d->collision_index(), collision_quantum,
                        d->collision_sigmoid() ? " through a sigmoid" : "");
   }
   if (const auto* l = n.local_perception()) {

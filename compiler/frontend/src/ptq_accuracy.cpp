@@ -27,15 +27,17 @@ HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorD
   WREN_ASSERT(graph.outputs.size() == 1 && outputs.size() == graph.ops.size());
   const int out_id = graph.outputs[0];
   const ir::Tensor& t = graph.tensor(out_id);
-  if (t.scale <= 0.0)
+  const double s_steer = t.scale_of(graph.heads.steering_index);
+  const double s_col = t.scale_of(graph.heads.collision_index);
+  if (!(s_steer > 0.0 && s_col > 0.0))
     fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale",
          graph.name, t.name);
   for (std::size_t i = 0; i < graph.ops.size(); ++i) {
     if (graph.ops[i].output != out_id) continue;
     const ir::TensorData& raw = outputs[i];
     HeadValues h;
-    h.steering = raw.at(static_cast<std::size_t>(graph.heads.steering_index)) * t.scale;
-    const double c = raw.at(static_cast<std::size_t>(graph.heads.collision_index)) * t.scale;
+    h.steering = raw.at(static_cast<std::size_t>(graph.heads.steering_index)) * s_steer;
+    const double c = raw.at(static_cast<std::size_t>(graph.heads.collision_index)) * s_col;
     h.collision = graph.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
     return h;
   }
@@ -58,24 +60,25 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
-                              const ir::TensorData& quantized, double scale) {
+                              const ir::TensorData& quantized, std::span<const double> scales) {
   std::vector<int32_t> values(static_cast<std::size_t>(quantized.elements()));
   for (std::size_t i = 0; i < values.size(); ++i) values[i] = quantized.at(i);
-  add_layer(name, reference, values, scale);
+  add_layer(name, reference, values, scales);
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
-                              std::span<const int32_t> quantized, double scale) {
-  if (reference.size() != quantized.size()) {
-    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {}", name,
-         reference.size(), quantized.size());
+                              std::span<const int32_t> quantized,
+                              std::span<const double> scales) {
+  if (reference.size() != quantized.size() || scales.empty()) {
+    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {} ({} scales)", name,
+         reference.size(), quantized.size(), scales.size());
   }
   auto it =
       std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
   if (it == layers_.end()) it = layers_.insert(layers_.end(), Layer{name, 0.0, 0.0});
   for (std::size_t i = 0; i < reference.size(); ++i) {
     const double r = reference[i];
-    const double e = r - quantized[i] * scale;
+    const double e = r - quantized[i] * scales[i % scales.size()];
     it->signal += r * r;
     it->noise += e * e;
   }
@@ -131,7 +134,10 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
                "layer '{}' of the quantized graph has no float counterpart in {}", op.name,
                float_model.string());
         }
-        meter.add_layer(op.name, f[it->second], q[k], quantized.tensor(op.output).scale);
+        const ir::Tensor& t = quantized.tensor(op.output);
+        const std::span<const double> scales =
+            t.channel_scales.empty() ? std::span<const double>(&t.scale, 1) : t.channel_scales;
+        meter.add_layer(op.name, f[it->second], q[k], scales);
       }
     }
     if (options.progress)

@@ -224,19 +224,26 @@ class PtqLowering {
       fail(ErrorCode::invalid_model, "op '{}': a clamp after the output layer is not supported",
            op.name);
     }
-    double m = 0.0;
-    for (double w : op.weights) m = std::max(m, std::fabs(w));
-    const double s_w = m > 0.0 ? m / 127.0 : 1.0;
+    // One weight scale per output row: the steering row of PULP-Dronet v2
+    // spans a third of the collision row's range and would lose 1.5 bits
+    // with a shared scale.
+    const auto in_features = static_cast<std::size_t>(op.in_features);
     o.weights.resize(op.weights.size());
-    for (std::size_t k = 0; k < op.weights.size(); ++k) {
-      o.weights[k] =
-          static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[k] / s_w), -127.0, 127.0));
-    }
-    const double s_acc = in.scale * s_w;
-    for (double b : op.bias) {
-      const double q = std::nearbyint(b / s_acc);
+    std::vector<double> s_acc(static_cast<std::size_t>(op.out_features));
+    for (std::size_t r = 0; r < s_acc.size(); ++r) {
+      const auto row = op.weights.begin() + static_cast<std::ptrdiff_t>(r * in_features);
+      double m = 0.0;
+      for (auto it = row; it != row + static_cast<std::ptrdiff_t>(in_features); ++it)
+        m = std::max(m, std::fabs(*it));
+      const double s_w = m > 0.0 ? m / 127.0 : 1.0;
+      for (std::size_t k = r * in_features; k < (r + 1) * in_features; ++k) {
+        o.weights[k] =
+            static_cast<int8_t>(std::clamp(std::nearbyint(op.weights[k] / s_w), -127.0, 127.0));
+      }
+      s_acc[r] = in.scale * s_w;
+      const double q = std::nearbyint(op.bias[r] / s_acc[r]);
       if (std::fabs(q) > 2147483647.0)
-        fail(ErrorCode::invalid_model, "op '{}': bias {} does not fit int32", op.name, b);
+        fail(ErrorCode::invalid_model, "op '{}': bias {} does not fit int32", op.name, op.bias[r]);
       o.bias.push_back(static_cast<int32_t>(q));
     }
     kernels::LinearParams p;
@@ -249,7 +256,7 @@ class PtqLowering {
     }
     o.params = p;
     const FloatTensor& t = f_.tensor(op.output);
-    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, kernels::DType::i32, s_acc});
+    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, kernels::DType::i32, 0.0, s_acc});
     ids_[op.output] = o.output;
     g_.ops.push_back(std::move(o));
   }

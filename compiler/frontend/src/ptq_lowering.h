@@ -16,9 +16,10 @@
 //  - residual add: r_i = x_i * M_i with M_i = round(s_i / s_out * 2^k), then
 //    y = clamp((r_1 + r_2 + 2^(k-1)) >> k): both branches aligned to a common
 //    scale s_out / 2^k and rounded once;
-//  - linear: int8 weights with ONE scale for all outputs (the int32 outputs
-//    share the output tensor's `scale` = s_in * s_w, so head = raw * scale),
-//    bias b_q = round(b / (s_in s_w)) as int32.
+//  - linear: int8 weights per output row, s_w[r] = max|w[r]| / 127; the
+//    int32 output r has the scale s_in * s_w[r] (the output tensor's
+//    `channel_scales`, so head r = raw[r] * channel_scales[r]), bias
+//    b_q = round(b[r] / (s_in s_w[r])) as int32.
 // Every Requant and AddParams is validated; Error(invalid_model) names the op.
 #pragma once
 

@@ -84,18 +84,20 @@ void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& im
   WREN_ASSERT(!g.ops.empty() && g.ops.back().type == ir::OpType::linear &&
               g.ops.back().output == g.outputs[0]);
   ir::Op& fc = g.ops.back();
-  const double scale = g.tensor(fc.output).scale;
+  const ir::Tensor& out = g.tensor(fc.output);
   std::vector<double> err(fc.bias.size(), 0.0);
   for (std::size_t i = 0; i < images.size(); ++i) {
     const std::vector<ir::TensorData> outputs = run_quantized(g, images[i]);
     const ir::TensorData& raw = outputs.back();
-    for (std::size_t o = 0; o < err.size(); ++o) err[o] += raw.at(o) * scale - reference_raw[i][o];
+    for (std::size_t o = 0; o < err.size(); ++o)
+      err[o] += raw.at(o) * out.scale_of(static_cast<int>(o)) - reference_raw[i][o];
     if (progress)
       progress("bias correction", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
   for (std::size_t o = 0; o < err.size(); ++o) {
     fc.bias[o] -=
-        static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) / scale));
+        static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) /
+                                            out.scale_of(static_cast<int>(o))));
   }
 }
 

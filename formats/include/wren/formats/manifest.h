@@ -9,7 +9,7 @@
 //                      width, height, normalisation = "none" | "unit"
 //                      (unit: pixel / 255, for float models)
 //   [outputs]          quantum (required for nemo / quantlab), steering_index,
-//                      collision_index, collision_sigmoid
+//                      collision_index, collision_sigmoid, collision_quantum
 //   [perception]       mode = "fused" | "global" | "local"
 //   [local_perception] sigma, max_range_mm, invalid_zones, tie_break
 //   [fusion]           eta, table = "fusion/default.toml"  # beside the manifest

@@ -102,8 +102,13 @@ struct BoundTensor {
   int h = 0, w = 0, c = 0;
   kernels::DType dtype = kernels::DType::u8;
   double scale = 0;
-  uint32_t offset = 0;  // in L2
+  std::vector<double> channel_scales;  // per channel (c entries), or empty: `scale` for all
+  uint32_t offset = 0;                 // in L2
   uint32_t bytes = 0;
+
+  double scale_of(int channel) const {
+    return channel_scales.empty() ? scale : channel_scales.at(static_cast<std::size_t>(channel));
+  }
 };
 
 struct BoundNode {

@@ -59,12 +59,13 @@ class AccuracyMeter {
   explicit AccuracyMeter(float eta = 0.1f) : eta_(eta) {}
   void add_heads(const HeadValues& reference, const HeadValues& quantized);
   // `reference` and `quantized` hold the same layer in HWC order;
-  // quantized = integer * scale.
+  // quantized = integer * scale, `scales` holding one scale for the layer or
+  // one per channel (element i is channel i % scales.size()).
   void add_layer(const std::string& name, std::span<const float> reference,
-                 const ir::TensorData& quantized, double scale);
+                 const ir::TensorData& quantized, std::span<const double> scales);
   // The same with the layer's integers as the plan runtime returns them.
   void add_layer(const std::string& name, std::span<const float> reference,
-                 std::span<const int32_t> quantized, double scale);
+                 std::span<const int32_t> quantized, std::span<const double> scales);
   AccuracyReport report() const;
 
  private:

@@ -38,6 +38,13 @@ struct Tensor {
   // Real value = integer * scale where known (float path; final outputs use
   // the manifest's quantum); 0 when the dialect does not say.
   double scale = 0.0;
+  // Per-channel scales (one per shape.c) of an int32 output quantized per
+  // output channel; empty when `scale` holds for every channel.
+  std::vector<double> channel_scales = {};
+
+  double scale_of(int channel) const {
+    return channel_scales.empty() ? scale : channel_scales.at(static_cast<std::size_t>(channel));
+  }
 };
 
 enum class OpType { conv2d, maxpool, avgpool, add, linear };
