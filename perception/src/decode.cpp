@@ -33,9 +33,8 @@ CnnOutputs decode_outputs(std::span<const int32_t> raw, const DecodeParams& p) {
   CnnOutputs out;
   const float steering = static_cast<float>(raw[static_cast<size_t>(p.steering_index)]) * p.quantum;
   out.steering = std::clamp(steering, -1.0f, 1.0f);
-  const float collision =
-      static_cast<float>(raw[static_cast<size_t>(p.collision_index)]) *
-      (p.collision_quantum > 0.0f ? p.collision_quantum : p.quantum);
+  const float collision = static_cast<float>(raw[static_cast<size_t>(p.collision_index)]) *
+                          (p.collision_quantum > 0.0f ? p.collision_quantum : p.quantum);
   out.collision = p.collision_sigmoid ? 1.0f / (1.0f + std::exp(-collision)) : collision;
   return out;
 }

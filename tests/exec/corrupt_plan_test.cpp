@@ -193,7 +193,9 @@ TEST(CorruptPlans, TensorIdOutOfRange) {
 
 TEST(CorruptPlans, ChannelScalesMustMatchTheChannelsAndBePositive) {
   const auto set_scales = [](std::vector<double> scales) {
-    return [scales](fb::PlanT& p) { p.tensors[static_cast<std::size_t>(p.outputs[0])]->channel_scales = scales; };
+    return [scales](fb::PlanT& p) {
+      p.tensors[static_cast<std::size_t>(p.outputs[0])]->channel_scales = scales;
+    };
   };
   const auto channels = [](const std::vector<uint8_t>& bytes) {
     auto plan = load_plan_bytes(bytes, "p").unpack();

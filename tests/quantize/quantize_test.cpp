@@ -78,8 +78,8 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
         // Each row's scale comes from its own max: both rows reach +-127, and
         // the real weights (int * scale / s_in) differ in range by ~2.8x.
         for (std::size_t r = 0; r < 2; ++r) {
-          const auto row = op.weights.begin() +
-                           static_cast<std::ptrdiff_t>(r * op.linear().in_features);
+          const auto row =
+              op.weights.begin() + static_cast<std::ptrdiff_t>(r * op.linear().in_features);
           int peak = 0;
           for (auto it = row; it != row + op.linear().in_features; ++it) {
             EXPECT_GE(*it, -127);

@@ -158,7 +158,8 @@ class TofSource {
 fe::HeadValues plan_heads(const runtime::BoundPlan& plan, std::span<const int32_t> raw,
                           const runtime::BoundTensor& out) {
   fe::HeadValues h;
-  h.steering = raw[static_cast<std::size_t>(plan.steering_index)] * out.scale_of(plan.steering_index);
+  h.steering =
+      raw[static_cast<std::size_t>(plan.steering_index)] * out.scale_of(plan.steering_index);
   const double c =
       raw[static_cast<std::size_t>(plan.collision_index)] * out.scale_of(plan.collision_index);
   h.collision = plan.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;

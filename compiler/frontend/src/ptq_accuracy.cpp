@@ -67,8 +67,7 @@ void AccuracyMeter::add_layer(const std::string& name, std::span<const float> re
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
-                              std::span<const int32_t> quantized,
-                              std::span<const double> scales) {
+                              std::span<const int32_t> quantized, std::span<const double> scales) {
   if (reference.size() != quantized.size() || scales.empty()) {
     fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {} ({} scales)", name,
          reference.size(), quantized.size(), scales.size());

@@ -94,7 +94,8 @@ std::string to_text(const Graph& g) {
     out += fmt::format("tensor %{} \"{}\" {} {}", i, t.name, kernels::dtype_name(t.dtype),
                        to_text(t.shape));
     if (t.scale != 0.0) out += fmt::format(" scale={}", t.scale);
-    if (!t.channel_scales.empty()) out += fmt::format(" scales=[{}]", fmt::join(t.channel_scales, ", "));
+    if (!t.channel_scales.empty())
+      out += fmt::format(" scales=[{}]", fmt::join(t.channel_scales, ", "));
     out += "\n";
   }
   for (std::size_t i = 0; i < g.ops.size(); ++i) {

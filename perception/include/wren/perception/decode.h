@@ -12,12 +12,12 @@
 namespace wren::perception {
 
 struct DecodeParams {
-  float quantum = 0.0006f;        // real value of one output LSB (steering; collision too
-                                  // unless collision_quantum is set)
+  float quantum = 0.0006f;         // real value of one output LSB (steering; collision too
+                                   // unless collision_quantum is set)
   float collision_quantum = 0.0f;  // the collision output's own LSB (per-channel FC), 0: quantum
-  int32_t steering_index = 0;     // position of the steering head in the outputs
-  int32_t collision_index = 1;    // position of the collision head
-  bool collision_sigmoid = true;  // false when the graph already applied it
+  int32_t steering_index = 0;      // position of the steering head in the outputs
+  int32_t collision_index = 1;     // position of the collision head
+  bool collision_sigmoid = true;   // false when the graph already applied it
 };
 
 struct CnnOutputs {

@@ -54,15 +54,15 @@ using OpParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kern
                               kernels::LinearParams>;
 
 struct Op {
-  std::string name;                        // layer name, as in golden files and reports
+  std::string name;  // layer name, as in golden files and reports
   OpType type = OpType::conv2d;
-  std::vector<int> inputs;                 // tensor ids (add: two)
-  int output = -1;                         // tensor id
+  std::vector<int> inputs;  // tensor ids (add: two)
+  int output = -1;          // tensor id
   OpParams params;
-  std::vector<int8_t> weights;             // conv: OHWI; linear: [out][in]
-  std::vector<int32_t> bias;               // linear only, optional
-  kernels::Requant rq;                     // conv, avgpool, linear with 8-bit output
-  std::vector<std::string> source_nodes;   // ONNX nodes fused into this op
+  std::vector<int8_t> weights;            // conv: OHWI; linear: [out][in]
+  std::vector<int32_t> bias;              // linear only, optional
+  kernels::Requant rq;                    // conv, avgpool, linear with 8-bit output
+  std::vector<std::string> source_nodes;  // ONNX nodes fused into this op
 
   const kernels::Conv2dParams& conv() const { return std::get<kernels::Conv2dParams>(params); }
   const kernels::Pool2dParams& pool() const { return std::get<kernels::Pool2dParams>(params); }
