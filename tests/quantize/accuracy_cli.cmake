@@ -32,7 +32,7 @@ endfunction()
 accuracy_json(fast fast_json)
 accuracy_json(emulate emulate_json)
 foreach(key steering_rmse collision_mae decision_agreement command_agreement steering_mae
-            command_images images)
+            command_images images mean_sweep_agreement)
   string(JSON fast_value ERROR_VARIABLE missing GET "${fast_json}" ${key})
   if(missing)
     message(FATAL_ERROR "no key '${key}' in: ${fast_json}")

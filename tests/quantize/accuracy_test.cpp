@@ -50,6 +50,24 @@ TEST(Accuracy, DISABLED_HeldOutClassAgreementMeetsTheIssueGoal) {
   EXPECT_GE(r.decision_agreement, 0.99);
 }
 
+TEST(AccuracyMeter, SweepCountsFlipsAtEachEta) {
+  AccuracyMeter m(0.1f);
+  m.add_heads({0.09, 0.5}, {0.11, 0.5});    // differs only at 0.1 (0.08: both left)
+  m.add_heads({-0.22, 0.5}, {-0.26, 0.5});  // differs at 0.25 only
+  m.add_heads({0.5, 0.5}, {0.5, 0.5});      // never
+  const AccuracyReport r = m.report();
+  ASSERT_EQ(r.eta_sweep.size(), std::size(kEtaSweep));
+  double sum = 0.0;
+  for (const EtaAgreement& e : r.eta_sweep) {
+    const int expected = (e.eta == 0.1f || e.eta == 0.25f) ? 1 : 0;
+    EXPECT_EQ(e.decisions_differ, expected) << "eta " << e.eta;
+    EXPECT_DOUBLE_EQ(e.decision_agreement, 1.0 - expected / 3.0);
+    sum += e.decision_agreement;
+  }
+  EXPECT_DOUBLE_EQ(r.mean_sweep_agreement, sum / static_cast<double>(r.eta_sweep.size()));
+  EXPECT_EQ(r.decisions_differ, 1) << "the meter's own eta";
+}
+
 TEST(AccuracyMeter, CountsDecisionFlipsAtEta) {
   AccuracyMeter m(0.1f);
   m.add_heads({0.05, 0.5}, {0.15, 0.5});   // straight vs left

@@ -306,6 +306,12 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const PlanSource& s, const M
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& l : r.layers)
     layers.push_back({{"name", l.name}, {"sqnr_db", finite_or(l.sqnr_db, 999.0)}});
+  nlohmann::json sweep = nlohmann::json::array();
+  for (const auto& e : r.eta_sweep) {
+    sweep.push_back({{"eta", e.eta},
+                     {"decisions_differ", e.decisions_differ},
+                     {"decision_agreement", e.decision_agreement}});
+  }
   nlohmann::json j = {{"model", o.model},
                       {"float_model", o.float_model},
                       {"mode", m.mode},
@@ -319,6 +325,8 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const PlanSource& s, const M
                       {"eta", r.eta},
                       {"decisions_differ", r.decisions_differ},
                       {"decision_agreement", r.decision_agreement},
+                      {"eta_sweep", sweep},
+                      {"mean_sweep_agreement", r.mean_sweep_agreement},
                       {"layers", layers}};
   if (with_tof) {
     j["perception_mode"] = m.perception_mode;
@@ -358,6 +366,10 @@ void print_text(const AccuracyCliOptions& o, const PlanSource& s, const Measurem
   fmt::print("collision    MAE {:.5f}  max {:.5f}\n", r.collision_mae, r.max_collision_error);
   fmt::print("CNN class    {:.2f} % agree at eta {} ({} of {} differ)\n",
              100.0 * r.decision_agreement, r.eta, r.decisions_differ, r.images);
+  std::string sweep;
+  for (const auto& e : r.eta_sweep) sweep += fmt::format(" {}:{}", e.eta, e.decisions_differ);
+  fmt::print("  eta sweep  mean {:.2f} % agree; images that differ at each eta:{}\n",
+             100.0 * r.mean_sweep_agreement, sweep);
   if (with_tof) {
     fmt::print("command      {:.2f} % agree ({} perception; {} of {} images with ToF differ)\n",
                100.0 * m.command.agreement(), m.perception_mode, m.command.differ,

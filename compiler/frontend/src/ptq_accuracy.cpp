@@ -57,6 +57,8 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
   const auto a = perception::classify_steering(static_cast<float>(reference.steering), eta_);
   const auto b = perception::classify_steering(static_cast<float>(quantized.steering), eta_);
   if (a != b) ++differ_;
+  steering_.emplace_back(static_cast<float>(reference.steering),
+                         static_cast<float>(quantized.steering));
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
@@ -97,6 +99,19 @@ AccuracyReport AccuracyMeter::report() const {
     r.max_collision_error = col_max_;
     r.decisions_differ = differ_;
     r.decision_agreement = 1.0 - differ_ / n;
+    double sum = 0.0;
+    for (float eta : kEtaSweep) {
+      EtaAgreement e;
+      e.eta = eta;
+      for (const auto& [ref, q] : steering_) {
+        e.decisions_differ +=
+            perception::classify_steering(ref, eta) != perception::classify_steering(q, eta);
+      }
+      e.decision_agreement = 1.0 - e.decisions_differ / n;
+      sum += e.decision_agreement;
+      r.eta_sweep.push_back(e);
+    }
+    r.mean_sweep_agreement = sum / static_cast<double>(r.eta_sweep.size());
   }
   for (const Layer& l : layers_) {
     const double db = l.noise > 0.0 ? 10.0 * std::log10(l.signal / l.noise) : INFINITY;

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wren/formats/image.h"
@@ -39,6 +40,18 @@ struct LayerSqnr {
   double sqnr_db = 0.0;  // 10 log10(Σ ref² / Σ (ref − dequantized)²) over all images
 };
 
+// The CNN-class agreement at one threshold of a sweep.
+struct EtaAgreement {
+  float eta = 0.1f;
+  int decisions_differ = 0;
+  double decision_agreement = 1.0;
+};
+
+// The thresholds of AccuracyReport::eta_sweep: images near one threshold
+// flip by chance (the count moves by several images between neighbouring
+// thresholds), so the sweep shows how robust the agreement at `eta` is.
+inline constexpr float kEtaSweep[] = {0.05f, 0.08f, 0.1f, 0.12f, 0.15f, 0.2f, 0.25f, 0.3f};
+
 struct AccuracyReport {
   int images = 0;
   double steering_mae = 0.0;
@@ -50,6 +63,8 @@ struct AccuracyReport {
   int decisions_differ = 0;         // images whose CNN class differs
   double decision_agreement = 1.0;  // share of images with the same CNN class
   float eta = 0.1f;
+  std::vector<EtaAgreement> eta_sweep;  // one per kEtaSweep threshold
+  double mean_sweep_agreement = 1.0;    // mean of eta_sweep's agreements
   std::vector<LayerSqnr> layers;
 };
 
@@ -75,6 +90,7 @@ class AccuracyMeter {
   };
   float eta_;
   int images_ = 0, differ_ = 0;
+  std::vector<std::pair<float, float>> steering_;  // (reference, quantized) per image
   double steer_abs_ = 0.0, steer_sq_ = 0.0, steer_sum_ = 0.0, col_abs_ = 0.0, steer_max_ = 0.0,
          col_max_ = 0.0;
   std::vector<Layer> layers_;
