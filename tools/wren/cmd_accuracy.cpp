@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "exec_cli.h"
 #include "wren/backend/compile.h"
 #include "wren/backend/target.h"
 #include "wren/base/atomic_file.h"
@@ -59,12 +60,8 @@ struct AccuracyCliOptions {
   std::vector<std::string> calib;
   std::string estimator = "best";
   double percentile = 99.99;
-  std::string mode = "fast";
-  int cores = 8;
-  int threads = 0;
-  std::string tof;
-  int64_t frame = -1;
-  int64_t time_ms = -1;
+  ExecCliOptions exec{.mode = "fast"};
+  TofFrameCliOptions tof;
   bool flight_tof = false;
   std::string per_image;
   std::string format = "text";
@@ -106,24 +103,13 @@ PlanSource load_source(const AccuracyCliOptions& o) {
 class TofSource {
  public:
   explicit TofSource(const AccuracyCliOptions& o) : flight_(o.flight_tof) {
-    if (o.tof.empty()) {
-      if (o.frame >= 0 || o.time_ms >= 0)
+    if (o.tof.tof.empty()) {
+      if (o.tof.frame >= 0 || o.tof.time_ms >= 0)
         fail(ErrorCode::usage, "--frame / --time-ms need --tof FILE");
       return;
     }
     if (o.flight_tof) fail(ErrorCode::usage, "give --tof FILE or --flight-tof, not both");
-    if ((o.frame >= 0) == (o.time_ms >= 0))
-      fail(ErrorCode::usage, "--tof needs exactly one of --frame K or --time-ms T");
-    const std::vector<perception::ToFFrame> frames = formats::read_tof_csv(o.tof);
-    if (frames.empty()) fail(ErrorCode::invalid_data, "{}: no ToF frames", o.tof);
-    if (o.frame >= 0) {
-      if (static_cast<std::size_t>(o.frame) >= frames.size())
-        fail(ErrorCode::usage, "--frame {}: {} has frames 0..{}", o.frame, o.tof,
-             frames.size() - 1);
-      fixed_ = frames[static_cast<std::size_t>(o.frame)];
-    } else {
-      fixed_ = frames[formats::nearest_tof_frame(frames, o.time_ms)];
-    }
+    fixed_ = pick_tof_frame(o.tof);
   }
 
   const perception::ToFFrame* frame_for(const fs::path& image) {
@@ -189,12 +175,7 @@ double finite_or(double v, double fallback) {
 }
 
 Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
-  const auto mode = runtime::exec_mode_from_name(o.mode);
-  if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
-  runtime::ExecOptions options;
-  options.mode = *mode;
-  options.cores = o.cores;
-  options.host_threads = o.threads;
+  runtime::ExecOptions options = exec_options(o.exec);
   options.keep_layer_outputs = !o.no_layers;
   const std::span<const uint8_t> bytes = source.plan.bytes();
   runtime::Executor ex(LoadedPlan({bytes.begin(), bytes.end()}, o.model), options);
@@ -384,7 +365,7 @@ void run_accuracy(const AccuracyCliOptions& o) {
     fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
   const PlanSource source = load_source(o);
   const Measurement m = measure(o, source);
-  const bool with_tof = !o.tof.empty() || o.flight_tof;
+  const bool with_tof = !o.tof.tof.empty() || o.flight_tof;
   if (o.format == "json") {
     fmt::print("{}\n", to_json(o, source, m, with_tof).dump(2));
   } else {
@@ -405,12 +386,8 @@ void add_accuracy_command(CLI::App& app) {
   cmd->add_option("--images", opts->images,
                   "image files or folders (PGM, PNG, JPEG; camera frames are cropped)")
       ->required();
-  cmd->add_option("--mode", opts->mode, "fast (default) or emulate (tiled GAP8 emulation)");
-  cmd->add_option("--cores", opts->cores, "emulated cluster cores (emulate, 1..8)");
-  cmd->add_option("--threads", opts->threads, "host threads (default: all, at most 8)");
-  cmd->add_option("--tof", opts->tof, "state_ToF.csv: compare the fused commands on one frame");
-  cmd->add_option("--frame", opts->frame, "ToF frame index (with --tof)");
-  cmd->add_option("--time-ms", opts->time_ms, "ToF frame nearest this timestamp (with --tof)");
+  add_exec_options(cmd, opts->exec, "fast (default) or emulate (tiled GAP8 emulation)");
+  add_tof_frame_options(cmd, opts->tof, "state_ToF.csv: compare the fused commands on one frame");
   cmd->add_flag("--flight-tof", opts->flight_tof,
                 "pair flight camera frames with their flight's nearest ToF frame");
   cmd->add_option("--per-image", opts->per_image, "write one CSV line per image to this file");

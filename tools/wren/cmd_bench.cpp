@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "exec_cli.h"
 #include "run_input.h"
 #include "wren/base/error.h"
 #include "wren/runtime/executor.h"
@@ -23,25 +24,18 @@ namespace {
 struct BenchOptions {
   std::string plan;
   std::string input;
-  std::string mode = "emulate";
-  int cores = 8;
-  int threads = 0;
+  ExecCliOptions exec{.mode = "emulate"};
   int iterations = 50;
   int warmup = 5;
   std::string format = "text";
 };
 
 void run_bench(const BenchOptions& o) {
-  const auto mode = runtime::exec_mode_from_name(o.mode);
-  if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
   if (o.iterations < 1 || o.warmup < 0)
     fail(ErrorCode::usage, "--iterations must be >= 1 and --warmup >= 0");
   if (o.format != "text" && o.format != "json")
     fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
-  runtime::ExecOptions options;
-  options.mode = *mode;
-  options.cores = o.cores;
-  options.host_threads = o.threads;
+  const runtime::ExecOptions options = exec_options(o.exec);
   runtime::Executor ex(std::filesystem::path(o.plan), options);
   std::vector<std::byte> input;
   if (!o.input.empty()) {
@@ -68,7 +62,7 @@ void run_bench(const BenchOptions& o) {
                      {"model", ex.plan().model_name},
                      {"mode", runtime::exec_mode_name(options.mode)},
                      {"cores", options.cores},
-                     {"threads", o.threads},
+                     {"threads", o.exec.threads},
                      {"isa", kernels::host::isa_name(ex.isa())},
                      {"iterations", o.iterations},
                      {"median_ms", median},
@@ -91,12 +85,10 @@ void add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand("bench", "time inference of a plan (median and min latency)");
   cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
-  cmd->add_option("--mode", opts->mode,
-                  "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
+  add_exec_options(cmd, opts->exec,
+                   "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
   cmd->add_option("--iterations", opts->iterations, "timed runs (default 50)");
   cmd->add_option("--warmup", opts->warmup, "untimed runs first (default 5)");
-  cmd->add_option("--cores", opts->cores, "emulated cluster cores (1..8)");
-  cmd->add_option("--threads", opts->threads, "host threads (default: all, at most 8)");
   cmd->add_option("--input", opts->input,
                   "input image or DORY input.txt (default: a fixed pattern)");
   cmd->add_option("--format", opts->format, "text or json");

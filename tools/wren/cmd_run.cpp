@@ -16,10 +16,10 @@
 #include <string>
 
 #include "commands.h"
+#include "exec_cli.h"
 #include "run_input.h"
 #include "wren/base/error.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/formats/tof_csv.h"
 #include "wren/frontend/golden.h"
 #include "wren/perception/decode.h"
 #include "wren/runtime/executor.h"
@@ -34,34 +34,14 @@ namespace fs = std::filesystem;
 struct RunOptions {
   std::string plan;
   std::string input;
-  std::string mode = "emulate";
-  int cores = 8;
-  int threads = 0;
+  ExecCliOptions exec{.mode = "emulate"};
   std::string dump;
   std::string format = "text";
   std::string manifest;
   bool checked = false;
-  std::string tof;
-  int64_t frame = -1;
-  int64_t time_ms = -1;
+  TofFrameCliOptions tof;
   std::string perception;  // default: the plan's post_mode
 };
-
-// The ToF frame picked by --frame or --time-ms.
-perception::ToFFrame pick_tof_frame(const RunOptions& o) {
-  if ((o.frame >= 0) == (o.time_ms >= 0)) {
-    fail(ErrorCode::usage, "--tof needs exactly one of --frame K or --time-ms T");
-  }
-  const std::vector<perception::ToFFrame> frames = formats::read_tof_csv(o.tof);
-  if (frames.empty()) fail(ErrorCode::invalid_data, "{}: no ToF frames", o.tof);
-  if (o.frame >= 0) {
-    if (static_cast<size_t>(o.frame) >= frames.size()) {
-      fail(ErrorCode::usage, "--frame {}: {} has frames 0..{}", o.frame, o.tof, frames.size() - 1);
-    }
-    return frames[static_cast<size_t>(o.frame)];
-  }
-  return frames[formats::nearest_tof_frame(frames, o.time_ms)];
-}
 
 void dump_layers(const runtime::RunResult& r, const fs::path& dir) {
   std::error_code ec;
@@ -76,12 +56,7 @@ void dump_layers(const runtime::RunResult& r, const fs::path& dir) {
 }
 
 void run_plan(const RunOptions& o) {
-  const auto mode = runtime::exec_mode_from_name(o.mode);
-  if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
-  runtime::ExecOptions options;
-  options.mode = *mode;
-  options.cores = o.cores;
-  options.host_threads = o.threads;
+  runtime::ExecOptions options = exec_options(o.exec);
   options.checked = o.checked;
   options.keep_layer_outputs = !o.dump.empty();
   runtime::Executor ex(fs::path(o.plan), options);
@@ -99,7 +74,7 @@ void run_plan(const RunOptions& o) {
     context.quantum = post->params().decode.quantum;
     context.quantum_source = "plan";
     context.quantum_note.clear();
-  } else if (!o.tof.empty()) {
+  } else if (!o.tof.tof.empty()) {
     fail(ErrorCode::usage,
          "{}: --tof needs a plan with perception post nodes (wren compile "
          "--manifest)",
@@ -129,8 +104,8 @@ void run_plan(const RunOptions& o) {
   std::optional<perception::PerceptionOutput> perceived;
   perception::PerceptionMode used_mode =
       perception_mode.value_or(perception::PerceptionMode::fused);
-  if (!o.tof.empty()) {
-    const perception::ToFFrame frame = pick_tof_frame(o);
+  if (!o.tof.tof.empty()) {
+    const perception::ToFFrame frame = pick_tof_frame(o.tof);
     used_mode = perception_mode.value_or(post->default_mode());
     perception::PerceptionState state;
     perceived = post->run(r.outputs, &frame, used_mode, state);
@@ -203,15 +178,12 @@ void add_run_command(CLI::App& app) {
       app.add_subcommand("run", "execute a plan on the emulated GAP8 (or in fast mode)");
   cmd->add_option("plan", opts->plan, "plan file (wren compile)")->required();
   cmd->add_option("--input", opts->input, "PGM/PNG/JPEG image or DORY input.txt")->required();
-  cmd->add_option("--mode", opts->mode, "emulate (tiled, DMA, cluster) or fast (host kernels)");
-  cmd->add_option("--cores", opts->cores, "emulated cluster cores (1..8)");
-  cmd->add_option("--threads", opts->threads, "host threads (default: all, at most 8)");
+  add_exec_options(cmd, opts->exec,
+                   "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
   cmd->add_option("--dump", opts->dump, "write every layer in DORY golden format to this folder");
   cmd->add_option("--format", opts->format, "text or json");
   cmd->add_option("--manifest", opts->manifest, "model manifest (quantum, camera crop)");
-  cmd->add_option("--tof", opts->tof, "state_ToF.csv: run the plan's perception post nodes");
-  cmd->add_option("--frame", opts->frame, "ToF frame index (with --tof)");
-  cmd->add_option("--time-ms", opts->time_ms, "ToF frame nearest this timestamp (with --tof)");
+  add_tof_frame_options(cmd, opts->tof, "state_ToF.csv: run the plan's perception post nodes");
   cmd->add_option("--perception", opts->perception,
                   "fused, global or local (default: the plan's mode)");
   cmd->add_flag("--checked", opts->checked, "poison L1 and check guard zones around tile buffers");

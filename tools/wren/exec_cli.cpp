@@ -1,0 +1,45 @@
+#include "exec_cli.h"
+
+#include <vector>
+
+#include "wren/base/error.h"
+#include "wren/formats/tof_csv.h"
+
+namespace wren::cli {
+
+void add_exec_options(CLI::App* cmd, ExecCliOptions& o, const std::string& mode_help) {
+  cmd->add_option("--mode", o.mode, mode_help);
+  cmd->add_option("--cores", o.cores, "emulated cluster cores (emulate, 1..8)");
+  cmd->add_option("--threads", o.threads, "host threads (default: all, at most 8)");
+}
+
+runtime::ExecOptions exec_options(const ExecCliOptions& o) {
+  const auto mode = runtime::exec_mode_from_name(o.mode);
+  if (!mode) fail(ErrorCode::usage, "--mode {}: expected emulate or fast", o.mode);
+  runtime::ExecOptions options;
+  options.mode = *mode;
+  options.cores = o.cores;
+  options.host_threads = o.threads;
+  return options;
+}
+
+void add_tof_frame_options(CLI::App* cmd, TofFrameCliOptions& o, const std::string& tof_help) {
+  cmd->add_option("--tof", o.tof, tof_help);
+  cmd->add_option("--frame", o.frame, "ToF frame index (with --tof)");
+  cmd->add_option("--time-ms", o.time_ms, "ToF frame nearest this timestamp (with --tof)");
+}
+
+perception::ToFFrame pick_tof_frame(const TofFrameCliOptions& o) {
+  if ((o.frame >= 0) == (o.time_ms >= 0))
+    fail(ErrorCode::usage, "--tof needs exactly one of --frame K or --time-ms T");
+  const std::vector<perception::ToFFrame> frames = formats::read_tof_csv(o.tof);
+  if (frames.empty()) fail(ErrorCode::invalid_data, "{}: no ToF frames", o.tof);
+  if (o.frame >= 0) {
+    if (static_cast<std::size_t>(o.frame) >= frames.size())
+      fail(ErrorCode::usage, "--frame {}: {} has frames 0..{}", o.frame, o.tof, frames.size() - 1);
+    return frames[static_cast<std::size_t>(o.frame)];
+  }
+  return frames[formats::nearest_tof_frame(frames, o.time_ms)];
+}
+
+}  // namespace wren::cli
