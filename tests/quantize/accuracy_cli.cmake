@@ -76,3 +76,19 @@ if(frame_count EQUAL 0 OR NOT images EQUAL frame_count OR NOT command_images EQU
   message(FATAL_ERROR "--flight-tof on A0: ${images} images, ${command_images} with ToF, "
                       "expected ${frame_count}")
 endif()
+
+# `wren run` on the plan (no manifest, no post nodes) decodes with the plan's
+# own per-row output scales, not the 0.0006 default of the integer dialects.
+execute_process(COMMAND "${WREN}" run "${plan}" --input "${DATA}/data/himax-frames/frame_2.pgm"
+                        --mode fast --format json
+                RESULT_VARIABLE code OUTPUT_VARIABLE run_json ERROR_VARIABLE err)
+if(NOT code EQUAL 0)
+  message(FATAL_ERROR "wren run: exit ${code}: ${err}")
+endif()
+string(JSON source GET "${run_json}" quantum_source)
+string(JSON quantum GET "${run_json}" quantum)
+string(JSON collision_quantum GET "${run_json}" collision_quantum)
+if(NOT source STREQUAL "plan output scale" OR quantum STREQUAL collision_quantum)
+  message(FATAL_ERROR "wren run: quanta ${quantum} / ${collision_quantum} from '${source}', "
+                      "expected the plan's two row scales: ${run_json}")
+endif()

@@ -80,6 +80,17 @@ void run_plan(const RunOptions& o) {
          "--manifest)",
          o.plan);
   }
+  // A float_ptq plan knows its output scales; the manifest's quantum still wins.
+  const runtime::BoundPlan& plan = ex.plan();
+  const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs.front())];
+  float collision_quantum = 0.0f;
+  if (!post && context.quantum_source == "default" && out.scale_of(plan.steering_index) > 0.0) {
+    context.quantum = static_cast<float>(out.scale_of(plan.steering_index));
+    if (out.scale_of(plan.collision_index) != out.scale_of(plan.steering_index))
+      collision_quantum = static_cast<float>(out.scale_of(plan.collision_index));
+    context.quantum_source = "plan output scale";
+    context.quantum_note.clear();
+  }
   std::optional<perception::PerceptionMode> perception_mode;
   if (!o.perception.empty()) {
     perception_mode = perception::parse_mode(o.perception);
@@ -91,9 +102,9 @@ void run_plan(const RunOptions& o) {
   const runtime::RunResult& r = ex.run(input);
   if (!o.dump.empty()) dump_layers(r, o.dump);
 
-  const runtime::BoundPlan& plan = ex.plan();
   perception::DecodeParams decode;
   decode.quantum = context.quantum;
+  decode.collision_quantum = collision_quantum;
   decode.steering_index = plan.steering_index;
   decode.collision_index = plan.collision_index;
   decode.collision_sigmoid = plan.collision_sigmoid;
@@ -119,6 +130,8 @@ void run_plan(const RunOptions& o) {
     j["outputs"] = r.outputs;
     j["quantum"] = context.quantum;
     j["quantum_source"] = context.quantum_source;
+    j["collision_quantum"] =
+        decode.collision_quantum > 0.0f ? decode.collision_quantum : decode.quantum;
     if (decodable) {
       j["steering"] = decoded.steering;
       j["collision"] = decoded.collision;
