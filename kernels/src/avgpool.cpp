@@ -6,6 +6,7 @@
 #include <span>
 
 #include "kernel_common.h"
+#include "pool_window.h"
 #include "wren/kernels/parallel_split.h"
 #include "wren/kernels/pool.h"
 
@@ -42,11 +43,8 @@ void avgpool_rows(const Pool2dParams& p, const RequantView& rq, Range rows, cons
   int32_t sums[kBlock];
   const detail::OutputStore store{p.out_type, rq, out};
   for (int oy = rows.begin; oy < rows.end; ++oy) {
-    const int y0 = std::max(oy * p.stride_h - p.pad_top, 0);
-    const int y1 = std::min(oy * p.stride_h - p.pad_top + p.k_h, p.in_h);
     for (int ox = 0; ox < p.out_w; ++ox) {
-      const int x0 = std::max(ox * p.stride_w - p.pad_left, 0);
-      const int x1 = std::min(ox * p.stride_w - p.pad_left + p.k_w, p.in_w);
+      const auto [y0, y1, x0, x1] = detail::clipped_window(p, oy, ox);
       const std::size_t base = (static_cast<std::size_t>(oy) * p.out_w + ox) * p.c;
       for (int c0 = 0; c0 < p.c; c0 += kBlock) {
         const int n = std::min(kBlock, p.c - c0);

@@ -110,18 +110,28 @@ __attribute__((target(WREN_TARGET_AVX2), always_inline)) inline __m256i reduce8(
 }
 
 // r = sums of channels o..o+3 of pixel a (low half) and pixel b (high half).
+// Both ISAs' block stores: r plus the partial sums, when the tile has them.
+__attribute__((target(WREN_TARGET_AVX2), always_inline)) inline __m256i with_partial_sums(
+    __m256i r, const PairOutput& po, std::size_t out_a, std::size_t out_b, int o) {
+  if (!po.acc_in) return r;
+  const __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_a + o));
+  const __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_b + o));
+  return _mm256_add_epi32(r, _mm256_set_m128i(ib, ia));
+}
+
+__attribute__((target(WREN_TARGET_AVX2), always_inline)) inline void store_i32_block(
+    __m256i r, const PairOutput& po, std::size_t out_a, std::size_t out_b, int o) {
+  int32_t* out = static_cast<int32_t*>(po.out);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_a + o), _mm256_castsi256_si128(r));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_b + o), _mm256_extracti128_si256(r, 1));
+}
+
 template <DType Out>
 __attribute__((target(WREN_TARGET_AVX2), always_inline)) inline void store_block_avx2(
     __m256i r, const PairOutput& po, std::size_t out_a, std::size_t out_b, int o) {
-  if (po.acc_in) {
-    const __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_a + o));
-    const __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_b + o));
-    r = _mm256_add_epi32(r, _mm256_set_m128i(ib, ia));
-  }
+  r = with_partial_sums(r, po, out_a, out_b, o);
   if constexpr (Out == DType::i32) {
-    int32_t* out = static_cast<int32_t*>(po.out);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_a + o), _mm256_castsi256_si128(r));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_b + o), _mm256_extracti128_si256(r, 1));
+    store_i32_block(r, po, out_a, out_b, o);
   } else {
     const RequantView& rq = po.rq;
     const Bounds b = out_bounds<Out>(rq);
@@ -259,15 +269,9 @@ __attribute__((target(WREN_TARGET_AVX512), always_inline)) inline __m256i fold51
 template <DType Out>
 __attribute__((target(WREN_TARGET_AVX512), always_inline)) inline void store_block_avx512(
     __m256i r, const PairOutput& po, std::size_t out_a, std::size_t out_b, int o) {
-  if (po.acc_in) {
-    const __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_a + o));
-    const __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(po.acc_in + out_b + o));
-    r = _mm256_add_epi32(r, _mm256_set_m128i(ib, ia));
-  }
+  r = with_partial_sums(r, po, out_a, out_b, o);
   if constexpr (Out == DType::i32) {
-    int32_t* out = static_cast<int32_t*>(po.out);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_a + o), _mm256_castsi256_si128(r));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + out_b + o), _mm256_extracti128_si256(r, 1));
+    store_i32_block(r, po, out_a, out_b, o);
   } else {
     const RequantView& rq = po.rq;
     const Bounds b = out_bounds<Out>(rq);

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "kernel_common.h"
+#include "pool_window.h"
 #include "wren/kernels/parallel_split.h"
 #include "wren/kernels/pool.h"
 
@@ -39,11 +40,8 @@ void maxpool_ref_typed(const Pool2dParams& p, const T* in, T* out) {
 template <class T>
 void maxpool_rows(const Pool2dParams& p, Range rows, const T* in, T* out) {
   for (int oy = rows.begin; oy < rows.end; ++oy) {
-    const int y0 = std::max(oy * p.stride_h - p.pad_top, 0);
-    const int y1 = std::min(oy * p.stride_h - p.pad_top + p.k_h, p.in_h);
     for (int ox = 0; ox < p.out_w; ++ox) {
-      const int x0 = std::max(ox * p.stride_w - p.pad_left, 0);
-      const int x1 = std::min(ox * p.stride_w - p.pad_left + p.k_w, p.in_w);
+      const auto [y0, y1, x0, x1] = detail::clipped_window(p, oy, ox);
       T* o = out + (static_cast<std::size_t>(oy) * p.out_w + ox) * p.c;
       const T* first = in + (static_cast<std::size_t>(y0) * p.in_w + x0) * p.c;
       std::copy(first, first + p.c, o);
@@ -74,11 +72,8 @@ __attribute__((target("avx2"))) void maxpool_rows_avx2(const Pool2dParams& p, Ra
                                                        const T* in, T* out) {
   const std::size_t row_stride = static_cast<std::size_t>(p.in_w) * p.c;
   for (int oy = rows.begin; oy < rows.end; ++oy) {
-    const int y0 = std::max(oy * p.stride_h - p.pad_top, 0);
-    const int y1 = std::min(oy * p.stride_h - p.pad_top + p.k_h, p.in_h);
     for (int ox = 0; ox < p.out_w; ++ox) {
-      const int x0 = std::max(ox * p.stride_w - p.pad_left, 0);
-      const int x1 = std::min(ox * p.stride_w - p.pad_left + p.k_w, p.in_w);
+      const auto [y0, y1, x0, x1] = detail::clipped_window(p, oy, ox);
       T* o = out + (static_cast<std::size_t>(oy) * p.out_w + ox) * p.c;
       const T* first = in + (static_cast<std::size_t>(y0) * p.in_w + x0) * p.c;
       int c = 0;
