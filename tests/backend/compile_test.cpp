@@ -201,6 +201,18 @@ TEST(Compile, NetworkTooLargeForL2SaysByHowMuch) {
   }
 }
 
+TEST(Compile, AbsurdTargetCostsAreAnInvalidConfigNotAnOverflow) {
+  Target t = load_default_target();
+  t.l2_l1.bytes_per_cycle = 1e-300;  // parse_target accepts any positive number
+  try {
+    compile_graph(testing::make_dronet_graph(), t);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::invalid_config);
+    EXPECT_NE(std::string(e.what()).find("cycle estimate"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Compile, InconsistentGraphIsAnInvalidModel) {
   ir::Graph g = testing::make_dronet_graph();
   g.ops[2].weights.pop_back();

@@ -71,6 +71,14 @@ TEST(Target, RejectsBadValues) {
   EXPECT_EQ(code_of(with_line(default_text(), "alignment_bytes", "alignment_bytes = 6")),
             ErrorCode::invalid_config);
   EXPECT_EQ(code_of("[target\nname = 1"), ErrorCode::invalid_config);
+  // Byte counts are range-checked before the conversion (a fuzz finding).
+  EXPECT_EQ(code_of(with_line(default_text(), "reserved_bytes", "reserved_bytes = 838860388608")),
+            ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "reserved_bytes", "reserved_bytes = 1.5")),
+            ErrorCode::invalid_config);
+  EXPECT_EQ(code_of(with_line(default_text(), "reserved_bytes", "reserved_bytes = 0")),
+            ErrorCode::internal)
+      << "zero stays allowed";
   try {
     load_target("/nonexistent/gap8.toml");
     FAIL();

@@ -258,7 +258,13 @@ fb::OpParamsUnion to_union(const ir::OpParams& p) {
   return u;
 }
 
+// Cycle estimates are computed in double from the target's costs; a target
+// with absurd costs must fail here rather than overflow the conversion (UB).
 uint64_t rounded(double cycles) {
+  if (!(cycles >= 0.0 && cycles < 0x1p62)) {
+    fail(ErrorCode::invalid_config,
+         "cycle estimate {} out of range: check the target's cost and DMA numbers", cycles);
+  }
   return static_cast<uint64_t>(cycles + 0.5);
 }
 
@@ -448,7 +454,7 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
     const double previous = i > 0 ? node_cycles[k - 1] : 0;
     const uint64_t stall = rounded(std::max(0.0, l3_cycles[k] - previous));
     fb::NodeCyclesT& c = *plan->nodes[k]->cycles;
-    c.total = static_cast<uint64_t>(node_cycles[k]) + stall;
+    c.total = rounded(node_cycles[k]) + stall;
     c.bound = stall > 0 ? fb::Bound::l3
                         : (c.dma_in + c.dma_out > c.compute ? fb::Bound::dma : fb::Bound::compute);
     total += c.total;

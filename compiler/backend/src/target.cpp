@@ -32,8 +32,9 @@ class Reader {
   double positive(std::string_view key) const { return number(key, 0, true); }
   double non_negative(std::string_view key) const { return number(key, 0, false); }
 
-  uint32_t bytes(std::string_view key) const {
-    const double v = positive(key);
+  // The range first: converting an out-of-range double is undefined.
+  uint32_t bytes(std::string_view key, bool zero_allowed = false) const {
+    const double v = zero_allowed ? non_negative(key) : positive(key);
     if (v > 4294967295.0 || v != static_cast<double>(static_cast<uint64_t>(v))) {
       fail(ErrorCode::invalid_config,
            "{}: key '{}' = {} must be a whole number of bytes below 2^32", source_, key, v);
@@ -97,9 +98,9 @@ Target parse_target(const std::string& toml_text, const std::string& source) {
   t.l1_budget_bytes = r.bytes("l1.tile_budget_bytes");
   t.l1_alignment_bytes = r.bytes("l1.alignment_bytes");
   t.l2_bytes = r.bytes("l2.size_bytes");
-  t.l2_reserved_bytes = static_cast<uint32_t>(r.non_negative("l2.reserved_bytes"));
+  t.l2_reserved_bytes = r.bytes("l2.reserved_bytes", true);
   t.l2_alignment_bytes = r.bytes("l2.alignment_bytes");
-  t.l3_bytes = static_cast<uint32_t>(r.non_negative("l3.size_bytes"));
+  t.l3_bytes = r.bytes("l3.size_bytes", true);
   t.l2_l1 = read_dma(r, "dma.l2_l1");
   t.l3_l2 = read_dma(r, "dma.l3_l2");
 
