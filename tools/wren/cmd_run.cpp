@@ -109,6 +109,8 @@ void run_plan(const RunOptions& o) {
   decode.collision_index = plan.collision_index;
   decode.collision_sigmoid = plan.collision_sigmoid;
   if (post) decode = post->params().decode;
+  const float collision_lsb =
+      decode.collision_quantum > 0.0f ? decode.collision_quantum : decode.quantum;
   const bool decodable = r.outputs.size() >= 2;
   perception::CnnOutputs decoded;
   if (decodable) decoded = perception::decode_outputs(r.outputs, decode);
@@ -130,8 +132,7 @@ void run_plan(const RunOptions& o) {
     j["outputs"] = r.outputs;
     j["quantum"] = context.quantum;
     j["quantum_source"] = context.quantum_source;
-    j["collision_quantum"] =
-        decode.collision_quantum > 0.0f ? decode.collision_quantum : decode.quantum;
+    j["collision_quantum"] = collision_lsb;
     if (decodable) {
       j["steering"] = decoded.steering;
       j["collision"] = decoded.collision;
@@ -168,8 +169,9 @@ void run_plan(const RunOptions& o) {
   if (decodable) {
     fmt::print("steering: {:.4f} (raw {} x quantum {})\n", decoded.steering,
                r.outputs[static_cast<std::size_t>(plan.steering_index)], context.quantum);
-    fmt::print("collision probability: {:.4f} (raw {})\n", decoded.collision,
-               r.outputs[static_cast<std::size_t>(plan.collision_index)]);
+    fmt::print("collision probability: {:.4f} (raw {} x quantum {}{})\n", decoded.collision,
+               r.outputs[static_cast<std::size_t>(plan.collision_index)], collision_lsb,
+               decode.collision_sigmoid ? ", through a sigmoid" : "");
   }
   if (perceived) {
     fmt::print("perception ({}): x_dmax {} ({}), d_C {} mm, CNN {}, agreement {}\n",
