@@ -72,12 +72,10 @@ p::PerceptionParams load_params(const ReplayOptions& o, const CnnStep& cnn) {
   }
   if (!quantum) {
     // No quantum given: the plan's own output scales (float_ptq), or the default.
-    const runtime::BoundPlan& plan = cnn.executor().plan();
-    const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs.front())];
-    const double steering = out.scale_of(plan.steering_index);
-    const double collision = out.scale_of(plan.collision_index);
-    quantum = steering > 0 ? static_cast<float>(steering) : kDefaultQuantum;
-    if (collision > 0 && collision != steering) collision_quantum = static_cast<float>(collision);
+    const std::optional<runtime::OutputQuanta> quanta =
+        runtime::output_quanta(cnn.executor().plan());
+    quantum = quanta ? quanta->steering : kDefaultQuantum;
+    if (quanta) collision_quantum = quanta->collision;
   }
   params.decode = cnn.decode_params(*quantum, collision_quantum);
   if (params.crop.width != cnn.input_width() || params.crop.height != cnn.input_height()) {

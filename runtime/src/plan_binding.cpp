@@ -668,4 +668,14 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
   return bp;
 }
 
+std::optional<OutputQuanta> output_quanta(const BoundPlan& plan) {
+  if (plan.outputs.empty()) return std::nullopt;
+  const BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs.front())];
+  const double steering = out.scale_of(plan.steering_index);
+  const double collision = out.scale_of(plan.collision_index);
+  if (!(steering > 0.0 && collision > 0.0)) return std::nullopt;
+  return OutputQuanta{static_cast<float>(steering),
+                      collision != steering ? static_cast<float>(collision) : 0.0f};
+}
+
 }  // namespace wren::runtime

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "shared_graph.h"
@@ -107,6 +108,10 @@ TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
   ASSERT_EQ(out.channel_scales.size(), 2u) << "one dequantization scale per FC row";
   EXPECT_EQ(out.channel_scales, g.tensor(g.outputs[0]).channel_scales);
   EXPECT_EQ(out.scale_of(plan.steering_index), g.tensor(g.outputs[0]).channel_scales[0]);
+  const std::optional<runtime::OutputQuanta> quanta = runtime::output_quanta(plan);
+  ASSERT_TRUE(quanta.has_value());
+  EXPECT_EQ(quanta->steering, static_cast<float>(out.channel_scales[0]));
+  EXPECT_EQ(quanta->collision, static_cast<float>(out.channel_scales[1])) << "rows differ";
   EXPECT_EQ(ex.input_tensor().scale, g.tensor(g.input).scale);
   EXPECT_EQ(plan.steering_index, g.heads.steering_index);
   EXPECT_EQ(plan.collision_index, g.heads.collision_index);

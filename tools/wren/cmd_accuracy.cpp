@@ -184,7 +184,8 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     fail(ErrorCode::invalid_plan, "{}: {} outputs, expected the one int32 head tensor", o.model,
          plan.outputs.size());
   const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs[0])];
-  if (!(out.scale_of(plan.steering_index) > 0.0 && out.scale_of(plan.collision_index) > 0.0))
+  const std::optional<runtime::OutputQuanta> quanta = runtime::output_quanta(plan);
+  if (!quanta)
     fail(ErrorCode::invalid_plan,
          "{}: output '{}' has no dequantization scale (not a float_ptq plan?)", o.model, out.name);
   const runtime::BoundTensor& in = ex.input_tensor();
@@ -196,8 +197,8 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
   if (source.plan->post_nodes() != nullptr && source.plan->post_nodes()->size() > 0) {
     params = runtime::read_post_nodes(*source.plan.plan(), o.model);
   } else {
-    params.decode.quantum = static_cast<float>(out.scale_of(plan.steering_index));
-    params.decode.collision_quantum = static_cast<float>(out.scale_of(plan.collision_index));
+    params.decode.quantum = quanta->steering;
+    params.decode.collision_quantum = quanta->collision;
   }
 
   std::vector<fs::path> entries(o.images.begin(), o.images.end());

@@ -82,12 +82,11 @@ void run_plan(const RunOptions& o) {
   }
   // A float_ptq plan knows its output scales; the manifest's quantum still wins.
   const runtime::BoundPlan& plan = ex.plan();
-  const runtime::BoundTensor& out = plan.tensors[static_cast<std::size_t>(plan.outputs.front())];
   float collision_quantum = 0.0f;
-  if (!post && context.quantum_source == "default" && out.scale_of(plan.steering_index) > 0.0) {
-    context.quantum = static_cast<float>(out.scale_of(plan.steering_index));
-    if (out.scale_of(plan.collision_index) != out.scale_of(plan.steering_index))
-      collision_quantum = static_cast<float>(out.scale_of(plan.collision_index));
+  const std::optional<runtime::OutputQuanta> quanta = runtime::output_quanta(plan);
+  if (!post && context.quantum_source == "default" && quanta) {
+    context.quantum = quanta->steering;
+    collision_quantum = quanta->collision;
     context.quantum_source = "plan output scale";
     context.quantum_note.clear();
   }

@@ -27,6 +27,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -150,5 +151,14 @@ ArenaSizes plan_arena_sizes(const LoadedPlan& plan);
 
 // `memories` must have plan_arena_sizes(plan); transfers are checked against it.
 BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Memories& memories);
+
+// The decode quanta a float_ptq plan carries in its output tensor's scales,
+// in DecodeParams' convention; nullopt when the plan does not know them (the
+// integer dialects: their manifest gives the quantum).
+struct OutputQuanta {
+  float steering = 0.0f;   // LSB of the steering output
+  float collision = 0.0f;  // LSB of the collision output; 0 when equal to `steering`
+};
+std::optional<OutputQuanta> output_quanta(const BoundPlan& plan);
 
 }  // namespace wren::runtime
