@@ -31,7 +31,8 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
   EXPECT_GT(r.images, 140);
   EXPECT_LE(r.steering_rmse, 0.02);
   EXPECT_LE(r.collision_mae, 0.02);
-  EXPECT_GE(r.decision_agreement, 0.975);  // regression floor; the goal is below
+  EXPECT_GE(r.decision_agreement,
+            0.98);  // regression floor (0.9866 on these 149); the goal is below
   ASSERT_EQ(r.layers.size(), 15u);
   for (const auto& l : r.layers) {
     // 8-bit activations: anything under ~15 dB means a broken layer.

@@ -1,6 +1,7 @@
 // Invariants of the post-training quantization of PULP-Dronet v2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -29,9 +30,22 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
     if (op.type == ir::OpType::linear) {
       ASSERT_EQ(out.channel_scales.size(), 2u) << "the FC output is scaled per row";
       for (double s : out.channel_scales) EXPECT_GT(s, 0.0);
+    } else if (op.name == "Conv_0" || op.name == "MaxPool_1") {
+      // Only convs read the first conv's (pooled) output: one scale per
+      // channel, the widest channel's at the tensor threshold, none finer
+      // than 1/16 of it.
+      ASSERT_EQ(out.channel_scales.size(), 32u);
+      const double widest = *std::max_element(out.channel_scales.begin(), out.channel_scales.end());
+      for (double s : out.channel_scales) {
+        EXPECT_GE(s, widest / 16.0 * (1 - 1e-12));
+        EXPECT_LE(s, widest);
+      }
+      EXPECT_LT(*std::min_element(out.channel_scales.begin(), out.channel_scales.end()),
+                widest / 4.0)
+          << "the narrow channels of the first conv get finer steps";
     } else {
       EXPECT_GT(out.scale, 0.0) << "every tensor carries its real scale";
-      EXPECT_TRUE(out.channel_scales.empty());
+      EXPECT_TRUE(out.channel_scales.empty()) << "too few values per channel, or read by an add";
     }
     switch (op.type) {
       case ir::OpType::conv2d: {
@@ -46,8 +60,9 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
         }
         EXPECT_EQ(op.weights.size(),
                   static_cast<std::size_t>(p.out_c * p.k_h * p.k_w * p.in_c_per_group()));
-        // Symmetric: -128 never used; each channel reaches +-127 (scale from
-        // its own max), except channels BatchNormalization switched off (all 0).
+        // Symmetric: -128 never used; each channel reaches about +-127 (scale
+        // from its own max; error feedback may move the peak weight by a step
+        // or two), except channels BatchNormalization switched off (all 0).
         const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(p.out_c);
         int live = 0;
         for (int c = 0; c < p.out_c; ++c) {
@@ -61,9 +76,9 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
           const int64_t rounding = op.rq.shift > 0 ? int64_t{1} << (op.rq.shift - 1) : 0;
           const int64_t bias = (op.rq.add[static_cast<std::size_t>(c)] - rounding) /
                                op.rq.mul[static_cast<std::size_t>(c)];
-          EXPECT_TRUE(peak == 127 || peak == 0 || std::llabs(bias) > (int64_t{1} << 30))
+          EXPECT_TRUE(peak >= 124 || peak == 0 || std::llabs(bias) > (int64_t{1} << 30))
               << "channel " << c << " peaks at " << peak << " with bias " << bias;
-          live += peak == 127;
+          live += peak >= 124;
         }
         EXPECT_GE(live, p.out_c / 2);  // resblock 3 has ~30 % channels switched off by BN
         break;
@@ -107,7 +122,8 @@ TEST(Quantize, SignedFirstLayerUnsignedAfterClip) {
   EXPECT_EQ(first.rq.hi, 127);
   ASSERT_EQ(g.ops[1].type, ir::OpType::maxpool);
   EXPECT_EQ(g.ops[1].pool().in_type, DType::i8);
-  EXPECT_DOUBLE_EQ(g.tensor(g.ops[1].output).scale, g.tensor(first.output).scale);
+  EXPECT_EQ(g.tensor(g.ops[1].output).channel_scales, g.tensor(first.output).channel_scales)
+      << "max pool keeps its input's scales";
   for (std::size_t i = 2; i < g.ops.size(); ++i) {
     const ir::Op& op = g.ops[i];
     if (op.type == ir::OpType::conv2d) {
@@ -138,7 +154,10 @@ TEST(Quantize, QuantizingTwiceGivesTheSameGraph) {
 }
 
 TEST(Quantize, BestEstimatorIsTheBestScoreOnCalibration) {
-  const QuantizeResult& r = test::quantized_dronet();
+  QuantizeOptions o;
+  o.calibration = {test::calibration_dir()};
+  o.estimator = RangeEstimator::best;
+  const QuantizeResult r = quantize_onnx_detailed(test::float_model(), o);
   ASSERT_EQ(r.scores.size(), 3u);
   EXPECT_EQ(r.calibration_images, 49);
   double best = 1e9;

@@ -1,5 +1,5 @@
 // The quantized PULP-Dronet v2 graph, built once per test executable with the
-// default options (estimator `best`) from the calibration images.
+// default options (estimator `percentile`) from the calibration images.
 #pragma once
 
 #include "test_data.h"

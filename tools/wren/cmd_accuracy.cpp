@@ -58,7 +58,7 @@ struct AccuracyCliOptions {
   std::string float_model;
   std::vector<std::string> images;
   std::vector<std::string> calib;
-  std::string estimator = "best";
+  std::string estimator = "percentile";
   double percentile = 99.99;
   ExecCliOptions exec{.mode = "fast"};
   TofFrameCliOptions tof;
@@ -394,7 +394,7 @@ void add_accuracy_command(CLI::App& app) {
   cmd->add_option("--per-image", opts->per_image, "write one CSV line per image to this file");
   cmd->add_option("--calib", opts->calib, "calibration images or folders (for a float .onnx)");
   cmd->add_option("--estimator", opts->estimator,
-                  "range estimator: minmax | percentile | mse | best (default; .onnx only)");
+                  "range estimator: minmax | percentile (default) | mse | best (.onnx only)");
   cmd->add_option("--percentile", opts->percentile,
                   "percentile of the percentile estimator (default 99.99)");
   cmd->add_option("--eta", opts->eta, "steering class threshold η (default 0.1)");

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 
+#include "ptq_rounding.h"
 #include "wren/base/error.h"
 #include "wren/kernels/requant.h"
 
@@ -16,6 +18,18 @@ namespace {
 
 constexpr int64_t kMulLimit = (int64_t{1} << 31) - 1;
 constexpr int64_t kAddLimit = (int64_t{1} << 61) - 1;
+constexpr double kMaxChannelGain = 16.0;
+
+// The coarsest step of a tensor: its scale, or its largest channel scale.
+double reference_scale(const ir::Tensor& t) {
+  if (t.channel_scales.empty()) return t.scale;
+  return *std::max_element(t.channel_scales.begin(), t.channel_scales.end());
+}
+
+void require_tensor_scale(const ir::Tensor& t, const std::string& op) {
+  if (!t.channel_scales.empty())
+    fail(ErrorCode::internal, "op '{}': input '{}' has per-channel scales", op, t.name);
+}
 
 int levels_of(kernels::DType t) {
   return t == kernels::DType::u8 ? 255 : 127;
@@ -31,8 +45,8 @@ int32_t clamp_bound(double real, double scale, kernels::DType t, bool low) {
 
 class PtqLowering {
  public:
-  PtqLowering(const FloatGraph& g, const std::vector<double>& thresholds, double input_scale)
-      : f_(g), thresholds_(thresholds), input_scale_(input_scale) {}
+  PtqLowering(const FloatGraph& g, const PtqCalibration& calib, double input_scale)
+      : f_(g), calib_(calib), input_scale_(input_scale) {}
 
   ir::Graph run() {
     g_.name = f_.name;
@@ -46,9 +60,12 @@ class PtqLowering {
     }
     g_.input = g_.add_tensor(ir::Tensor{in.name, in.shape, kernels::DType::u8, input_scale_});
     ids_[f_.input] = g_.input;
-    for (const FloatOp& op : f_.ops) {
+    for (std::size_t i = 0; i < f_.ops.size(); ++i) {
+      const FloatOp& op = f_.ops[i];
       switch (op.type) {
-        case FloatOpType::conv: lower_conv(op); break;
+        case FloatOpType::conv:
+          lower_conv(op, i < calib_.conv_moments.size() ? &calib_.conv_moments[i] : nullptr);
+          break;
         case FloatOpType::maxpool: lower_maxpool(op); break;
         case FloatOpType::add: lower_add(op); break;
         case FloatOpType::linear: lower_linear(op); break;
@@ -66,13 +83,29 @@ class PtqLowering {
     return g_.tensor(ids_.at(op.inputs.at(k)));
   }
 
-  // New integer tensor for `op`'s output, scaled from its threshold.
+  // New integer tensor for `op`'s output, scaled from its threshold, or from
+  // its channels' thresholds when calibration gave them and the op's clamp
+  // stays outside the range at every channel's scale.
   int activation_out(const FloatOp& op) {
     const FloatTensor& t = f_.tensor(op.output);
     const kernels::DType dt = t.non_negative ? kernels::DType::u8 : kernels::DType::i8;
-    double threshold = thresholds_.at(static_cast<std::size_t>(op.output));
+    const auto tu = static_cast<std::size_t>(op.output);
+    double threshold = calib_.thresholds.at(tu);
     if (!(threshold > 0.0)) threshold = 1.0;  // a tensor that is always zero: any scale
-    const int id = g_.add_tensor(ir::Tensor{t.name, t.shape, dt, threshold / levels_of(dt)});
+    ir::Tensor tensor{t.name, t.shape, dt, threshold / levels_of(dt)};
+    const std::vector<double>* ct =
+        tu < calib_.channel_thresholds.size() ? &calib_.channel_thresholds[tu] : nullptr;
+    if (ct != nullptr && static_cast<int>(ct->size()) == t.shape.c &&
+        clamp_bound(op.lo, tensor.scale, dt, true) == kernels::dtype_min(dt) &&
+        clamp_bound(op.hi, tensor.scale, dt, false) == kernels::dtype_max(dt)) {
+      for (double tc : *ct) {
+        // A narrow channel gains at most kMaxChannelGain steps of resolution.
+        const double c = std::clamp(tc, threshold / kMaxChannelGain, threshold);
+        tensor.channel_scales.push_back(c / levels_of(dt));
+      }
+      tensor.scale = 0.0;
+    }
+    const int id = g_.add_tensor(std::move(tensor));
     ids_[op.output] = id;
     return id;
   }
@@ -93,24 +126,43 @@ class PtqLowering {
            problem);
   }
 
-  void lower_conv(const FloatOp& op) {
+  void lower_conv(const FloatOp& op, const Eigen::MatrixXd* moments) {
     ir::Op o = base_op(op, ir::OpType::conv2d);
     const ir::Tensor in = in_tensor(op, 0);  // a copy: activation_out() grows the tensor list
-    const double s_in = in.scale;
+    // An input with per-channel scales is read at its coarsest step s_in:
+    // input channel c's weights are multiplied by gain[c] = scale_c / s_in
+    // (and the moments of its values divided accordingly).
+    const double s_in = reference_scale(in);
+    std::vector<double> weights = op.weights;
+    std::optional<Eigen::MatrixXd> scaled_moments;
+    if (!in.channel_scales.empty()) {
+      const auto ic = static_cast<std::size_t>(op.conv.in_c);
+      for (std::size_t k = 0; k < weights.size(); ++k)
+        weights[k] *= in.channel_scales[k % ic] / s_in;
+      if (moments != nullptr && moments->rows() > 0) {
+        Eigen::VectorXd inv_gain(moments->rows());
+        for (Eigen::Index k = 0; k < inv_gain.size(); ++k)
+          inv_gain(k) = s_in / in.channel_scales[static_cast<std::size_t>(k) % ic];
+        scaled_moments = inv_gain.asDiagonal() * *moments * inv_gain.asDiagonal();
+        moments = &*scaled_moments;
+      }
+    }
     const int out_id = activation_out(op);
     const ir::Tensor& out = g_.tensor(out_id);
     auto p = op.conv;
     p.in_type = in.dtype;
     p.out_type = out.dtype;
     const int oc = p.out_c;
-    const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(oc);
-    o.weights.resize(op.weights.size());
+    const std::size_t per_oc = weights.size() / static_cast<std::size_t>(oc);
+    o.weights.resize(weights.size());
     std::vector<double> ratio(static_cast<std::size_t>(oc));
     std::vector<int32_t> bias(static_cast<std::size_t>(oc));
     double layer_max = 0.0;
-    for (double w : op.weights) layer_max = std::max(layer_max, std::fabs(w));
+    for (double w : weights) layer_max = std::max(layer_max, std::fabs(w));
+    std::vector<double> s_w(static_cast<std::size_t>(oc));
+    std::vector<bool> switched_off(static_cast<std::size_t>(oc));
     for (int c = 0; c < oc; ++c) {
-      const auto first = op.weights.begin() + static_cast<std::ptrdiff_t>(c * per_oc);
+      const auto first = weights.begin() + static_cast<std::ptrdiff_t>(c * per_oc);
       double m = 0.0;
       for (auto it = first; it != first + static_cast<std::ptrdiff_t>(per_oc); ++it)
         m = std::max(m, std::fabs(*it));
@@ -118,27 +170,35 @@ class PtqLowering {
       // would get a vanishing scale and an unrepresentable bias: their scale
       // is floored at 2^-24 of the layer's (their weights become 0), and raised
       // until the bias fits int32.
-      double s_w = std::max(m, std::ldexp(layer_max, -24)) / 127.0;
-      s_w = std::max(s_w, std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_in * 2147483647.0));
-      if (!(s_w > 0.0)) s_w = 1.0;
-      const bool switched_off = m < std::ldexp(layer_max, -24);
-      for (std::size_t k = 0; k < per_oc; ++k) {
-        o.weights[c * per_oc + k] =
-            switched_off ? int8_t{0}
-                         : static_cast<int8_t>(std::clamp(
-                               std::nearbyint(op.weights[c * per_oc + k] / s_w), -127.0, 127.0));
-      }
-      const double b = std::nearbyint(op.bias[static_cast<std::size_t>(c)] / (s_in * s_w));
+      double s = std::max(m, std::ldexp(layer_max, -24)) / 127.0;
+      s = std::max(s, std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_in * 2147483647.0));
+      s_w[static_cast<std::size_t>(c)] = s > 0.0 ? s : 1.0;
+      switched_off[static_cast<std::size_t>(c)] = m < std::ldexp(layer_max, -24);
+    }
+    if (moments != nullptr && moments->rows() > 0) {
+      o.weights = round_with_error_feedback(weights, s_w, *moments);
+    } else {
+      for (std::size_t k = 0; k < weights.size(); ++k)
+        o.weights[k] = static_cast<int8_t>(
+            std::clamp(std::nearbyint(weights[k] / s_w[k / per_oc]), -127.0, 127.0));
+    }
+    for (int c = 0; c < oc; ++c) {
+      const auto cu = static_cast<std::size_t>(c);
+      if (switched_off[cu])
+        std::fill_n(o.weights.begin() + static_cast<std::ptrdiff_t>(cu * per_oc), per_oc,
+                    int8_t{0});
+      const double b = std::nearbyint(op.bias[cu] / (s_in * s_w[cu]));
       if (std::fabs(b) > 2147483647.0) {
         fail(ErrorCode::invalid_model,
              "op '{}': channel {}'s bias {} does not fit int32 at scale {}", op.name, c,
-             op.bias[static_cast<std::size_t>(c)], s_in * s_w);
+             op.bias[cu], s_in * s_w[cu]);
       }
-      bias[static_cast<std::size_t>(c)] = static_cast<int32_t>(b);
-      ratio[static_cast<std::size_t>(c)] = s_in * s_w / out.scale;
+      bias[cu] = static_cast<int32_t>(b);
+      ratio[cu] = s_in * s_w[cu] / out.scale_of(c);
     }
-    const int32_t lo = clamp_bound(op.lo, out.scale, out.dtype, true);
-    const int32_t hi = clamp_bound(op.hi, out.scale, out.dtype, false);
+    // Per-channel output scales exist only where these are the type's limits.
+    const int32_t lo = clamp_bound(op.lo, reference_scale(out), out.dtype, true);
+    const int32_t hi = clamp_bound(op.hi, reference_scale(out), out.dtype, false);
     o.rq = multiplier_requant(o, bias, ratio, lo, hi);
     o.params = p;
     o.output = out_id;
@@ -178,7 +238,7 @@ class PtqLowering {
     p.in_type = p.out_type = in.dtype;
     o.params = p;
     const FloatTensor& t = f_.tensor(op.output);
-    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, in.dtype, in.scale});
+    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, in.dtype, in.scale, in.channel_scales});
     ids_[op.output] = o.output;
     g_.ops.push_back(std::move(o));
   }
@@ -186,6 +246,8 @@ class PtqLowering {
   void lower_add(const FloatOp& op) {
     ir::Op o = base_op(op, ir::OpType::add);
     const ir::Tensor a = in_tensor(op, 0), b = in_tensor(op, 1);
+    require_tensor_scale(a, op.name);
+    require_tensor_scale(b, op.name);
     const int out_id = activation_out(op);
     const ir::Tensor& out = g_.tensor(out_id);
     kernels::AddParams p;
@@ -220,6 +282,7 @@ class PtqLowering {
   void lower_linear(const FloatOp& op) {
     ir::Op o = base_op(op, ir::OpType::linear);
     const ir::Tensor in = in_tensor(op, 0);
+    require_tensor_scale(in, op.name);
     if (!std::isinf(op.lo) || !std::isinf(op.hi)) {
       fail(ErrorCode::invalid_model, "op '{}': a clamp after the output layer is not supported",
            op.name);
@@ -262,7 +325,7 @@ class PtqLowering {
   }
 
   const FloatGraph& f_;
-  const std::vector<double>& thresholds_;
+  const PtqCalibration& calib_;
   double input_scale_;
   ir::Graph g_;
   std::map<int, int> ids_;  // float tensor id -> integer tensor id
@@ -270,13 +333,13 @@ class PtqLowering {
 
 }  // namespace
 
-ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds,
+ir::Graph lower_quantized(const FloatGraph& graph, const PtqCalibration& calibration,
                           double input_scale) {
-  if (thresholds.size() != graph.tensors.size()) {
+  if (calibration.thresholds.size() != graph.tensors.size()) {
     fail(ErrorCode::internal, "float model '{}': {} thresholds for {} tensors", graph.name,
-         thresholds.size(), graph.tensors.size());
+         calibration.thresholds.size(), graph.tensors.size());
   }
-  return PtqLowering(graph, thresholds, input_scale).run();
+  return PtqLowering(graph, calibration, input_scale).run();
 }
 
 }  // namespace wren::frontend

@@ -6,8 +6,13 @@
 //  - activations: scale = threshold / levels; uint8 (levels 255) when the
 //    tensor is non-negative by construction (Clip / Relu, max or sum of such),
 //    int8 (levels 127) otherwise (the first conv, which has no ReLU, and its
-//    max pool, which keeps its input's scale);
-//  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127;
+//    max pool, which keeps its input's scale). A conv output read only by
+//    convs (directly or through a max pool) has one scale per channel
+//    (`channel_scales`, from each channel's own threshold): a narrow channel
+//    keeps its resolution, and the consumer conv folds scale_c / s_ref into
+//    input channel c's weights, s_ref the largest channel scale;
+//  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127,
+//    rounded to nearest or, given the calibration moments, with error feedback;
 //    bias b_q = round(b / (s_in s_w[o])) in the requant offset; the requant
 //    y = clamp(((acc + b_q) * M[o] + 2^(s-1)) >> s, lo, hi) with
 //    M[o] = round(s_in s_w[o] / s_out * 2^s) < 2^31 and one shift s for the
@@ -23,6 +28,7 @@
 // Every Requant and AddParams is validated; Error(invalid_model) names the op.
 #pragma once
 
+#include <Eigen/Dense>
 #include <vector>
 
 #include "float_graph.h"
@@ -30,9 +36,21 @@
 
 namespace wren::frontend {
 
-// `thresholds[t]` is the clipping threshold of float tensor t (ignored for
-// the input and for max pool outputs, which take their input's scale).
-ir::Graph lower_quantized(const FloatGraph& graph, const std::vector<double>& thresholds,
+// What calibration measured, indexed by float tensor / op id.
+struct PtqCalibration {
+  // The clipping threshold of tensor t (ignored for the input and for max
+  // pool outputs, which take their input's scale).
+  std::vector<double> thresholds;
+  // When not empty (one per channel), tensor t gets per-channel scales from
+  // these (each at least 1/16 of thresholds[t], at most it). Only for tensors
+  // read by convolutions alone, directly or through max pools.
+  std::vector<std::vector<double>> channel_thresholds;
+  // When not empty, the patch moments of conv op i's inputs: its weights are
+  // rounded with error feedback (ptq_rounding.h) instead of to nearest.
+  std::vector<Eigen::MatrixXd> conv_moments;
+};
+
+ir::Graph lower_quantized(const FloatGraph& graph, const PtqCalibration& calibration,
                           double input_scale);
 
 }  // namespace wren::frontend

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -10,6 +11,7 @@
 #include "onnx_model.h"
 #include "ptq_lowering.h"
 #include "ptq_ranges.h"
+#include "ptq_rounding.h"
 #include "wren/base/error.h"
 #include "wren/formats/image.h"
 #include "wren/frontend/ptq_accuracy.h"
@@ -47,6 +49,32 @@ bool is_float_onnx(const std::filesystem::path& model) {
 }
 
 namespace {
+
+// True when every reader of tensor t is a conv (groups 1), or a max pool
+// whose every reader is.
+bool only_convs_read(const FloatGraph& g, int t) {
+  bool read = false;
+  for (const FloatOp& op : g.ops) {
+    if (std::find(op.inputs.begin(), op.inputs.end(), t) == op.inputs.end()) continue;
+    read = true;
+    if (op.type == FloatOpType::conv && op.conv.groups == 1) continue;
+    if (op.type == FloatOpType::maxpool && op.output != g.output && only_convs_read(g, op.output))
+      continue;
+    return false;
+  }
+  return read;
+}
+
+// Channel c of an HWC activation into hist[c] (nothing when hist is empty).
+void add_channels(std::vector<MagnitudeHistogram>& hist, const std::vector<float>& hwc) {
+  if (hist.empty()) return;
+  const std::size_t c = hist.size();
+  std::vector<float> channel(hwc.size() / c);
+  for (std::size_t k = 0; k < c; ++k) {
+    for (std::size_t i = 0; i < channel.size(); ++i) channel[i] = hwc[i * c + k];
+    hist[k].add(channel);
+  }
+}
 
 std::vector<formats::GrayImage> load_calibration(const QuantizeOptions& options) {
   std::vector<formats::GrayImage> images;
@@ -95,9 +123,8 @@ void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& im
       progress("bias correction", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
   for (std::size_t o = 0; o < err.size(); ++o) {
-    fc.bias[o] -=
-        static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) /
-                                            out.scale_of(static_cast<int>(o))));
+    fc.bias[o] -= static_cast<int32_t>(std::nearbyint(err[o] / static_cast<double>(images.size()) /
+                                                      out.scale_of(static_cast<int>(o))));
   }
 }
 
@@ -132,19 +159,62 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
     }
   }
 
-  // One pass: every activation's magnitude histogram, and the float heads.
+  // One pass: every activation's magnitude histogram, every conv's input
+  // patch moments, and the float heads.
   std::vector<MagnitudeHistogram> hist(fg.tensors.size());
+  std::vector<ConvPatchMoments> moments;
+  std::vector<int> moments_op;  // the conv op of moments[j]
+  std::vector<int> producer(fg.tensors.size(), -1);
+  for (std::size_t k = 0; k < fg.ops.size(); ++k)
+    producer[static_cast<std::size_t>(fg.ops[k].output)] = static_cast<int>(k);
+  // Tensors that may get one scale per channel: conv outputs that only convs
+  // read, directly or through max pools (a scale per channel cannot cross an
+  // add or the linear layer), with enough values per channel that at least
+  // ten lie beyond the percentile: PULP-Dronet's 7x7 maps, estimated per
+  // channel from 49 images, clip the held-out images (steering RMSE 0.012).
+  std::vector<std::vector<MagnitudeHistogram>> channel_hist(fg.tensors.size());
+  const double min_values = 10.0 / std::max(1.0 - options.percentile / 100.0, 1e-9);
+  if (options.channel_scales) {
+    for (const FloatOp& op : fg.ops) {
+      const ir::Shape& shape = fg.tensor(op.output).shape;
+      const double values =
+          static_cast<double>(shape.h) * shape.w * static_cast<double>(images.size());
+      if (op.type == FloatOpType::conv && op.output != fg.output && values >= min_values &&
+          only_convs_read(fg, op.output))
+        channel_hist[static_cast<std::size_t>(op.output)].resize(
+            static_cast<std::size_t>(fg.tensor(op.output).shape.c));
+    }
+  }
+  for (std::size_t k = 0; options.error_feedback_rounding && k < fg.ops.size(); ++k) {
+    if (fg.ops[k].type != FloatOpType::conv || fg.ops[k].conv.groups != 1) continue;
+    moments.emplace_back(fg.ops[k].conv);
+    moments_op.push_back(static_cast<int>(k));
+  }
   std::vector<HeadValues> reference;
   std::vector<std::vector<float>> reference_raw;  // the output layer's values
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const auto layers = exec.run(normalised_input(images[i], options.input_scale));
-    for (std::size_t k = 0; k < fg.ops.size(); ++k)
-      hist[static_cast<std::size_t>(fg.ops[k].output)].add(layers[k]);
+    const std::vector<float> x = normalised_input(images[i], options.input_scale);
+    const auto layers = exec.run(x);
+    for (std::size_t k = 0; k < fg.ops.size(); ++k) {
+      const auto t = static_cast<std::size_t>(fg.ops[k].output);
+      hist[t].add(layers[k]);
+      add_channels(channel_hist[t], layers[k]);
+    }
+    for (std::size_t j = 0; j < moments.size(); ++j) {
+      const int in = fg.ops[static_cast<std::size_t>(moments_op[j])].inputs.at(0);
+      const int from = producer[static_cast<std::size_t>(in)];
+      moments[j].add(from < 0 ? x : layers[static_cast<std::size_t>(from)]);
+    }
     reference.push_back(float_heads(fg, layers));
     reference_raw.push_back(layers.back());
     if (options.progress)
       options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
   }
+
+  PtqCalibration calib;
+  calib.conv_moments.resize(fg.ops.size());
+  for (std::size_t j = 0; j < moments.size(); ++j)
+    calib.conv_moments[static_cast<std::size_t>(moments_op[j])] = moments[j].matrix();
 
   std::vector<RangeEstimator> tried;
   if (options.estimator == RangeEstimator::best) {
@@ -156,12 +226,15 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
   result.calibration_images = static_cast<int>(images.size());
   double best_objective = 0.0;
   for (RangeEstimator e : tried) {
-    std::vector<double> thresholds(fg.tensors.size(), 0.0);
+    calib.thresholds.assign(fg.tensors.size(), 0.0);
+    calib.channel_thresholds.assign(fg.tensors.size(), {});
     for (std::size_t t = 0; t < fg.tensors.size(); ++t) {
       const int levels = fg.tensors[t].non_negative ? 255 : 127;
-      thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
+      calib.thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
+      for (const MagnitudeHistogram& h : channel_hist[t])
+        calib.channel_thresholds[t].push_back(estimate_threshold(h, e, levels, options.percentile));
     }
-    ir::Graph g = lower_quantized(fg, thresholds, options.input_scale);
+    ir::Graph g = lower_quantized(fg, calib, options.input_scale);
     if (options.correct_output_bias)
       correct_output_bias(g, images, reference_raw, options.progress);
     const EstimatorScore s = score(g, e, images, reference, options.progress);

@@ -17,10 +17,12 @@
 //   ir::Graph g = frontend::quantize_onnx("pulp_dronet_v2.onnx", q);
 //
 // Range estimators (per activation tensor, threshold t, scale t / levels):
-// minmax, percentile (default 99.99 % of the non-zero magnitudes) and mse
-// (the t minimising clipping + rounding error over the histogram); `best`
+// percentile (the default: 99.99 % of the non-zero magnitudes), minmax and
+// mse (the t minimising clipping + rounding error over the histogram); `best`
 // quantizes with each and keeps the one whose outputs are closest to the
-// float model on the calibration images (steering RMSE + collision MAE).
+// float model on the calibration images (steering RMSE + collision MAE). On
+// PULP-Dronet's 49 calibration images the three score within noise of each
+// other, so `best` is not the default.
 // Optionally the output layer's bias absorbs the mean output error on the
 // calibration images (correct_output_bias, off by default).
 //
@@ -55,7 +57,7 @@ ProgressFn stderr_progress();
 
 struct QuantizeOptions {
   std::vector<std::filesystem::path> calibration;  // image files and/or folders of images
-  RangeEstimator estimator = RangeEstimator::best;
+  RangeEstimator estimator = RangeEstimator::percentile;
   double percentile = 99.99;         // for RangeEstimator::percentile
   double input_scale = 1.0 / 255.0;  // network input = pixel * input_scale (manifest "unit")
   perception::CropParams crop;       // camera-size images are cropped as on the AI-deck
@@ -64,6 +66,13 @@ struct QuantizeOptions {
   // calibration set's offset (+0.014 steering) does not carry over to the
   // flight frames (measured -0.012 after correction, vs ~0 without).
   bool correct_output_bias = false;
+  // Round each conv's weights with error feedback through its calibration
+  // inputs' moments (GPTQ) rather than to nearest.
+  bool error_feedback_rounding = true;
+  // One scale per channel for conv outputs that only convs read (the first
+  // conv of PULP-Dronet v2: its narrowest channels span a tenth of the
+  // widest), folded into the reading convs' weights.
+  bool channel_scales = true;
   ProgressFn progress;  // optional
 };
 
