@@ -118,5 +118,22 @@ TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
   EXPECT_EQ(plan.collision_sigmoid, g.heads.collision_sigmoid);
 }
 
+TEST(QuantizedPlan, CarriesEveryActivationsChannelScales) {
+  // The first conv's per-channel steps survive compile + bind, so that
+  // `wren accuracy PLAN` compares its layers on the right scale.
+  const ir::Graph& g = test::quantized_dronet().graph;
+  runtime::Executor ex(copy_plan(), runtime::ExecOptions{});
+  int per_channel = 0;
+  for (const runtime::BoundTensor& t : ex.plan().tensors) {
+    for (const ir::Tensor& src : g.tensors) {
+      if (src.name != t.name) continue;
+      EXPECT_EQ(t.channel_scales, src.channel_scales) << t.name;
+      EXPECT_EQ(t.scale, src.scale) << t.name;
+      per_channel += !t.channel_scales.empty();
+    }
+  }
+  EXPECT_GE(per_channel, 3) << "the first conv, its max pool and the FC output";
+}
+
 }  // namespace
 }  // namespace wren::frontend

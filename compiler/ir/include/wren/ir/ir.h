@@ -38,8 +38,10 @@ struct Tensor {
   // Real value = integer * scale where known (float path; final outputs use
   // the manifest's quantum); 0 when the dialect does not say.
   double scale = 0.0;
-  // Per-channel scales (one per shape.c) of an int32 output quantized per
-  // output channel; empty when `scale` holds for every channel.
+  // Per-channel scales (one per shape.c; `scale` is then 0): an int32 output
+  // quantized per output channel, or an activation whose channels have their
+  // own steps (folded into the weights of the convs that read it). Empty
+  // when `scale` holds for every channel.
   std::vector<double> channel_scales = {};
 
   double scale_of(int channel) const {
