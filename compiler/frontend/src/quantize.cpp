@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "float_executor.h"
 #include "float_graph.h"
@@ -128,6 +129,66 @@ void correct_output_bias(ir::Graph& g, const std::vector<formats::GrayImage>& im
   }
 }
 
+// What one float pass over the calibration images measures.
+struct CalibrationStats {
+  std::vector<MagnitudeHistogram> hist;  // per tensor
+  // Per tensor, one histogram per channel for the tensors that may get a
+  // scale per channel; empty for the others.
+  std::vector<std::vector<MagnitudeHistogram>> channel_hist;
+  std::vector<std::optional<ConvPatchMoments>> moments;  // per op: its input's, for convs
+  std::vector<HeadValues> reference;                     // float heads per image
+  std::vector<std::vector<float>> reference_raw;         // the output layer's values per image
+};
+
+CalibrationStats collect_statistics(const FloatGraph& fg,
+                                    const std::vector<formats::GrayImage>& images,
+                                    const QuantizeOptions& options) {
+  CalibrationStats st;
+  st.hist.resize(fg.tensors.size());
+  st.channel_hist.resize(fg.tensors.size());
+  st.moments.resize(fg.ops.size());
+  std::vector<int> producer(fg.tensors.size(), -1);  // op computing each tensor
+  for (std::size_t k = 0; k < fg.ops.size(); ++k)
+    producer[static_cast<std::size_t>(fg.ops[k].output)] = static_cast<int>(k);
+  // Tensors that may get one scale per channel: conv outputs that only convs
+  // read, directly or through max pools (a scale per channel cannot cross an
+  // add or the linear layer), with enough values per channel that at least
+  // ten lie beyond the percentile: PULP-Dronet's 7x7 maps, estimated per
+  // channel from 49 images, clip the held-out images (steering RMSE 0.012).
+  const double min_values = 10.0 / std::max(1.0 - options.percentile / 100.0, 1e-9);
+  for (std::size_t k = 0; k < fg.ops.size(); ++k) {
+    const FloatOp& op = fg.ops[k];
+    if (op.type != FloatOpType::conv) continue;
+    const ir::Shape& shape = fg.tensor(op.output).shape;
+    const double values =
+        static_cast<double>(shape.h) * shape.w * static_cast<double>(images.size());
+    if (options.channel_scales && op.output != fg.output && values >= min_values &&
+        only_convs_read(fg, op.output))
+      st.channel_hist[static_cast<std::size_t>(op.output)].resize(
+          static_cast<std::size_t>(shape.c));
+    if (options.error_feedback_rounding && op.conv.groups == 1) st.moments[k].emplace(op.conv);
+  }
+  const FloatExecutor exec(fg);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::vector<float> x = normalised_input(images[i], options.input_scale);
+    const auto layers = exec.run(x);
+    for (std::size_t k = 0; k < fg.ops.size(); ++k) {
+      const auto t = static_cast<std::size_t>(fg.ops[k].output);
+      st.hist[t].add(layers[k]);
+      add_channels(st.channel_hist[t], layers[k]);
+      if (st.moments[k]) {
+        const int from = producer[static_cast<std::size_t>(fg.ops[k].inputs.at(0))];
+        st.moments[k]->add(from < 0 ? x : layers[static_cast<std::size_t>(from)]);
+      }
+    }
+    st.reference.push_back(float_heads(fg, layers));
+    st.reference_raw.push_back(layers.back());
+    if (options.progress)
+      options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
+  }
+  return st;
+}
+
 }  // namespace
 
 QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
@@ -149,7 +210,6 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
          model.string());
   }
   const FloatGraph fg = read_float_model(m);
-  const FloatExecutor exec(fg);
   const std::vector<formats::GrayImage> images = load_calibration(options);
   const FloatTensor& in = fg.tensor(fg.input);
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -159,62 +219,10 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
     }
   }
 
-  // One pass: every activation's magnitude histogram, every conv's input
-  // patch moments, and the float heads.
-  std::vector<MagnitudeHistogram> hist(fg.tensors.size());
-  std::vector<ConvPatchMoments> moments;
-  std::vector<int> moments_op;  // the conv op of moments[j]
-  std::vector<int> producer(fg.tensors.size(), -1);
-  for (std::size_t k = 0; k < fg.ops.size(); ++k)
-    producer[static_cast<std::size_t>(fg.ops[k].output)] = static_cast<int>(k);
-  // Tensors that may get one scale per channel: conv outputs that only convs
-  // read, directly or through max pools (a scale per channel cannot cross an
-  // add or the linear layer), with enough values per channel that at least
-  // ten lie beyond the percentile: PULP-Dronet's 7x7 maps, estimated per
-  // channel from 49 images, clip the held-out images (steering RMSE 0.012).
-  std::vector<std::vector<MagnitudeHistogram>> channel_hist(fg.tensors.size());
-  const double min_values = 10.0 / std::max(1.0 - options.percentile / 100.0, 1e-9);
-  if (options.channel_scales) {
-    for (const FloatOp& op : fg.ops) {
-      const ir::Shape& shape = fg.tensor(op.output).shape;
-      const double values =
-          static_cast<double>(shape.h) * shape.w * static_cast<double>(images.size());
-      if (op.type == FloatOpType::conv && op.output != fg.output && values >= min_values &&
-          only_convs_read(fg, op.output))
-        channel_hist[static_cast<std::size_t>(op.output)].resize(
-            static_cast<std::size_t>(fg.tensor(op.output).shape.c));
-    }
-  }
-  for (std::size_t k = 0; options.error_feedback_rounding && k < fg.ops.size(); ++k) {
-    if (fg.ops[k].type != FloatOpType::conv || fg.ops[k].conv.groups != 1) continue;
-    moments.emplace_back(fg.ops[k].conv);
-    moments_op.push_back(static_cast<int>(k));
-  }
-  std::vector<HeadValues> reference;
-  std::vector<std::vector<float>> reference_raw;  // the output layer's values
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    const std::vector<float> x = normalised_input(images[i], options.input_scale);
-    const auto layers = exec.run(x);
-    for (std::size_t k = 0; k < fg.ops.size(); ++k) {
-      const auto t = static_cast<std::size_t>(fg.ops[k].output);
-      hist[t].add(layers[k]);
-      add_channels(channel_hist[t], layers[k]);
-    }
-    for (std::size_t j = 0; j < moments.size(); ++j) {
-      const int in = fg.ops[static_cast<std::size_t>(moments_op[j])].inputs.at(0);
-      const int from = producer[static_cast<std::size_t>(in)];
-      moments[j].add(from < 0 ? x : layers[static_cast<std::size_t>(from)]);
-    }
-    reference.push_back(float_heads(fg, layers));
-    reference_raw.push_back(layers.back());
-    if (options.progress)
-      options.progress("calibrating", static_cast<int>(i + 1), static_cast<int>(images.size()));
-  }
-
+  const CalibrationStats stats = collect_statistics(fg, images, options);
   PtqCalibration calib;
-  calib.conv_moments.resize(fg.ops.size());
-  for (std::size_t j = 0; j < moments.size(); ++j)
-    calib.conv_moments[static_cast<std::size_t>(moments_op[j])] = moments[j].matrix();
+  for (const auto& moments : stats.moments)
+    calib.conv_moments.push_back(moments ? moments->matrix() : Eigen::MatrixXd());
 
   std::vector<RangeEstimator> tried;
   if (options.estimator == RangeEstimator::best) {
@@ -230,14 +238,14 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
     calib.channel_thresholds.assign(fg.tensors.size(), {});
     for (std::size_t t = 0; t < fg.tensors.size(); ++t) {
       const int levels = fg.tensors[t].non_negative ? 255 : 127;
-      calib.thresholds[t] = estimate_threshold(hist[t], e, levels, options.percentile);
-      for (const MagnitudeHistogram& h : channel_hist[t])
+      calib.thresholds[t] = estimate_threshold(stats.hist[t], e, levels, options.percentile);
+      for (const MagnitudeHistogram& h : stats.channel_hist[t])
         calib.channel_thresholds[t].push_back(estimate_threshold(h, e, levels, options.percentile));
     }
     ir::Graph g = lower_quantized(fg, calib, options.input_scale);
     if (options.correct_output_bias)
-      correct_output_bias(g, images, reference_raw, options.progress);
-    const EstimatorScore s = score(g, e, images, reference, options.progress);
+      correct_output_bias(g, images, stats.reference_raw, options.progress);
+    const EstimatorScore s = score(g, e, images, stats.reference, options.progress);
     result.scores.push_back(s);
     if (result.scores.size() == 1 || s.objective() < best_objective) {
       best_objective = s.objective();
