@@ -5,13 +5,12 @@
 #include <cmath>
 #include <limits>
 
+#include "float_im2col.h"
 #include "wren/base/error.h"
 
 namespace wren::frontend {
 
 namespace {
-
-using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 void clamp_all(std::vector<float>& v, double lo, double hi) {
   const float l = std::isinf(lo) ? -std::numeric_limits<float>::infinity() : static_cast<float>(lo);
@@ -26,25 +25,10 @@ std::vector<float> conv(const FloatOp& op, const std::vector<float>& w,
   const int k = p.k_h * p.k_w * ig;
   const int pixels = p.out_h * p.out_w;
   std::vector<float> out(static_cast<std::size_t>(pixels) * p.out_c);
-  RowMatrix cols(pixels, k);
   for (int g = 0; g < p.groups; ++g) {
-    cols.setZero();
-    for (int y = 0; y < p.out_h; ++y)
-      for (int x = 0; x < p.out_w; ++x) {
-        float* row = cols.row(y * p.out_w + x).data();
-        for (int ky = 0; ky < p.k_h; ++ky) {
-          const int iy = y * p.stride_h + ky - p.pad_top;
-          if (iy < 0 || iy >= p.in_h) continue;
-          for (int kx = 0; kx < p.k_w; ++kx) {
-            const int ix = x * p.stride_w + kx - p.pad_left;
-            if (ix < 0 || ix >= p.in_w) continue;
-            const float* src = &in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c + g * ig];
-            std::copy(src, src + ig, row + (ky * p.k_w + kx) * ig);
-          }
-        }
-      }
-    Eigen::Map<const RowMatrix> wm(w.data() + static_cast<std::size_t>(g) * og * k, og, k);
-    const RowMatrix r = cols * wm.transpose();  // [pixels][og]
+    const FloatRowMatrix cols = im2col(p, in, g);
+    Eigen::Map<const FloatRowMatrix> wm(w.data() + static_cast<std::size_t>(g) * og * k, og, k);
+    const FloatRowMatrix r = cols * wm.transpose();  // [pixels][og]
     for (int px = 0; px < pixels; ++px)
       for (int o = 0; o < og; ++o) {
         const int oc = g * og + o;
@@ -122,7 +106,7 @@ std::vector<std::vector<float>> FloatExecutor::run(std::span<const float> input)
         break;
       }
       case FloatOpType::linear: {
-        Eigen::Map<const RowMatrix> wm(weights_[i].data(), op.out_features, op.in_features);
+        Eigen::Map<const FloatRowMatrix> wm(weights_[i].data(), op.out_features, op.in_features);
         Eigen::Map<const Eigen::VectorXf> x(in(0).data(), op.in_features);
         const Eigen::VectorXf y = wm * x;
         out.resize(static_cast<std::size_t>(op.out_features));

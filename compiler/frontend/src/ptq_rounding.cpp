@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "float_im2col.h"
 #include "wren/base/error.h"
 
 namespace wren::frontend {
@@ -17,24 +18,9 @@ void ConvPatchMoments::add(std::span<const float> in) {
   const auto& p = p_;
   WREN_ASSERT(static_cast<long long>(in.size()) ==
               static_cast<long long>(p.in_h) * p.in_w * p.in_c);
-  const int k = p.k_h * p.k_w * p.in_c;
-  Eigen::MatrixXf cols = Eigen::MatrixXf::Zero(k, p.out_h * p.out_w);
-  for (int y = 0; y < p.out_h; ++y)
-    for (int x = 0; x < p.out_w; ++x) {
-      float* col = cols.col(y * p.out_w + x).data();
-      for (int ky = 0; ky < p.k_h; ++ky) {
-        const int iy = y * p.stride_h + ky - p.pad_top;
-        if (iy < 0 || iy >= p.in_h) continue;
-        for (int kx = 0; kx < p.k_w; ++kx) {
-          const int ix = x * p.stride_w + kx - p.pad_left;
-          if (ix < 0 || ix >= p.in_w) continue;
-          const float* src = &in[(static_cast<std::size_t>(iy) * p.in_w + ix) * p.in_c];
-          std::copy(src, src + p.in_c, col + (ky * p.k_w + kx) * p.in_c);
-        }
-      }
-    }
+  const FloatRowMatrix cols = im2col(p, in, 0);
   // Float products per image, double accumulation across images.
-  const Eigen::MatrixXf h = cols * cols.transpose();
+  const Eigen::MatrixXf h = cols.transpose() * cols;
   h_ += h.cast<double>();
 }
 
