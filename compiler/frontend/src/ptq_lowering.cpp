@@ -136,13 +136,17 @@ class PtqLowering {
     std::vector<double> weights = op.weights;
     std::optional<Eigen::MatrixXd> scaled_moments;
     if (!in.channel_scales.empty()) {
-      const auto ic = static_cast<std::size_t>(op.conv.in_c);
+      // OHWI weights: position k of output channel o reads input channel
+      // group(o) * ig + k % ig.
+      const auto ig = static_cast<std::size_t>(op.conv.in_c_per_group());
+      const auto og = static_cast<std::size_t>(op.conv.out_c_per_group());
+      const std::size_t row = weights.size() / static_cast<std::size_t>(op.conv.out_c);
       for (std::size_t k = 0; k < weights.size(); ++k)
-        weights[k] *= in.channel_scales[k % ic] / s_in;
-      if (moments != nullptr && moments->rows() > 0) {
+        weights[k] *= in.channel_scales[k / row / og * ig + k % ig] / s_in;
+      if (moments != nullptr && moments->rows() > 0) {  // groups == 1: moments cover in_c
         Eigen::VectorXd inv_gain(moments->rows());
         for (Eigen::Index k = 0; k < inv_gain.size(); ++k)
-          inv_gain(k) = s_in / in.channel_scales[static_cast<std::size_t>(k) % ic];
+          inv_gain(k) = s_in / in.channel_scales[static_cast<std::size_t>(k) % ig];
         scaled_moments = inv_gain.asDiagonal() * *moments * inv_gain.asDiagonal();
         moments = &*scaled_moments;
       }
