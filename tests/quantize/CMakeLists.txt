@@ -2,6 +2,7 @@ wren_add_test(wren_quantize_tests
   float_model_test.cpp
   ranges_test.cpp
   rounding_test.cpp
+  channel_scales_test.cpp
   quantize_test.cpp
   accuracy_test.cpp
   image_test.cpp

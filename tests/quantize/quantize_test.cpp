@@ -32,8 +32,7 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
       for (double s : out.channel_scales) EXPECT_GT(s, 0.0);
     } else if (op.name == "Conv_0" || op.name == "MaxPool_1") {
       // Only convs read the first conv's (pooled) output: one scale per
-      // channel, the widest channel's at the tensor threshold, none finer
-      // than 1/16 of it.
+      // channel, none finer than 1/16 of the widest.
       ASSERT_EQ(out.channel_scales.size(), 32u);
       const double widest = *std::max_element(out.channel_scales.begin(), out.channel_scales.end());
       for (double s : out.channel_scales) {
@@ -124,6 +123,7 @@ TEST(Quantize, SignedFirstLayerUnsignedAfterClip) {
   EXPECT_EQ(g.ops[1].pool().in_type, DType::i8);
   EXPECT_EQ(g.tensor(g.ops[1].output).channel_scales, g.tensor(first.output).channel_scales)
       << "max pool keeps its input's scales";
+  EXPECT_EQ(g.tensor(g.ops[1].output).scale, g.tensor(first.output).scale);
   for (std::size_t i = 2; i < g.ops.size(); ++i) {
     const ir::Op& op = g.ops[i];
     if (op.type == ir::OpType::conv2d) {

@@ -90,18 +90,29 @@ TEST(ErrorFeedbackRounding, UncorrelatedInputsRoundToNearest) {
 }
 
 TEST(ErrorFeedbackRounding, InputsThatNeverOccurLeaveTheRestExact) {
-  // Input 2 is always zero: its weight is free, the others are rounded as if
-  // it did not exist (H without row / column 2 is diagonal here).
+  // Input 2 is always zero (its row and column of H are 0): it is rounded to
+  // nearest, and the others exactly as in the problem without it.
   std::mt19937 rng(5);
-  const Layer l = random_layer(rng, 3, 4, 10);
-  Eigen::MatrixXd h = Eigen::MatrixXd::Identity(4, 4);
-  h(2, 2) = 0.0;
-  const auto q = round_with_error_feedback(l.w, l.s, h);
+  const Layer l = random_layer(rng, 3, 4, 50);
+  Eigen::MatrixXd x = l.x;
+  x.row(2).setZero();
+  const Eigen::MatrixXd h = x * x.transpose();
+  const auto q = round_with_error_feedback(l.w, l.s, h, 0.0);
+  const std::vector<int> kept{0, 1, 3};
+  Eigen::MatrixXd h3(3, 3);
+  std::vector<double> w3;
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j) h3(i, j) = h(kept[i], kept[j]);
+  for (std::size_t r = 0; r < 3; ++r)
+    for (int c : kept) w3.push_back(l.w[r * 4 + c]);
+  const auto q3 = round_with_error_feedback(w3, l.s, h3, 0.0);
   const auto n = nearest(l.w, l.s, 4);
-  for (std::size_t i = 0; i < q.size(); ++i)
-    if (i % 4 != 2) {
-      EXPECT_EQ(q[i], n[i]) << i;
-    }
+  for (std::size_t r = 0; r < 3; ++r) {
+    EXPECT_EQ(q[r * 4 + 2], n[r * 4 + 2]) << "row " << r;
+    for (std::size_t i = 0; i < 3; ++i)
+      EXPECT_EQ(q[r * 4 + kept[i]], q3[r * 3 + i]) << "row " << r << " input " << kept[i];
+  }
+  EXPECT_NE(q3, nearest(w3, l.s, 3)) << "the kept inputs are correlated: feedback changes codes";
 }
 
 TEST(ConvPatchMoments, SumsThePatchProductsWithZeroPadding) {

@@ -131,7 +131,8 @@ class PtqLowering {
     const ir::Tensor in = in_tensor(op, 0);  // a copy: activation_out() grows the tensor list
     // An input with per-channel scales is read at its coarsest step s_in:
     // input channel c's weights are multiplied by gain[c] = scale_c / s_in
-    // (and the moments of its values divided accordingly).
+    // (its codes, read as multiples of s_in, are its values times s_in / scale_c:
+    // the moments scale by that factor on both sides).
     const double s_in = reference_scale(in);
     std::vector<double> weights = op.weights;
     std::optional<Eigen::MatrixXd> scaled_moments;
@@ -143,7 +144,8 @@ class PtqLowering {
       const std::size_t row = weights.size() / static_cast<std::size_t>(op.conv.out_c);
       for (std::size_t k = 0; k < weights.size(); ++k)
         weights[k] *= in.channel_scales[k / row / og * ig + k % ig] / s_in;
-      if (moments != nullptr && moments->rows() > 0) {  // groups == 1: moments cover in_c
+      if (moments != nullptr && moments->rows() > 0) {
+        WREN_ASSERT(op.conv.groups == 1 && moments->rows() == static_cast<Eigen::Index>(row));
         Eigen::VectorXd inv_gain(moments->rows());
         for (Eigen::Index k = 0; k < inv_gain.size(); ++k)
           inv_gain(k) = s_in / in.channel_scales[static_cast<std::size_t>(k) % ig];

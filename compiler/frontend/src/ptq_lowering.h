@@ -11,7 +11,8 @@
 //    (`channel_scales`, from each channel's own threshold): a narrow channel
 //    keeps its resolution, and the consumer conv folds scale_c / s_ref into
 //    input channel c's weights, s_ref the largest channel scale;
-//  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127,
+//  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127
+//    of the (folded) weights, raised where the bias would not fit int32;
 //    rounded to nearest or, given the calibration moments, with error feedback;
 //    bias b_q = round(b / (s_in s_w[o])) in the requant offset; the requant
 //    y = clamp(((acc + b_q) * M[o] + 2^(s-1)) >> s, lo, hi) with

@@ -34,15 +34,18 @@ std::vector<int8_t> round_with_error_feedback(std::span<const double> weights,
   Eigen::MatrixXd h = moments;
   const double lambda = std::max(damping * h.diagonal().mean(), 1e-12);
   for (Eigen::Index i = 0; i < k; ++i) {
-    if (h(i, i) == 0.0) h(i, i) = 1.0;  // an input that is always zero: its weight is free
+    if (h(i, i) == 0.0) h(i, i) = 1.0;  // an input that is always zero: isolated
     h(i, i) += lambda;
   }
   // The upper Cholesky factor U of H^-1 (H^-1 = U^T U): row j of U gives the
   // update that keeps the remaining positions optimal after rounding j.
-  const Eigen::MatrixXd h_inv = h.llt().solve(Eigen::MatrixXd::Identity(k, k));
+  const Eigen::LLT<Eigen::MatrixXd> h_llt(h);
+  if (h_llt.info() != Eigen::Success)
+    fail(ErrorCode::internal, "input moments are not positive definite");
+  const Eigen::MatrixXd h_inv = h_llt.solve(Eigen::MatrixXd::Identity(k, k));
   const Eigen::LLT<Eigen::MatrixXd> llt(h_inv);
   if (llt.info() != Eigen::Success)
-    fail(ErrorCode::internal, "input moments are not positive definite");
+    fail(ErrorCode::internal, "inverse input moments are not positive definite");
   const Eigen::MatrixXd u = llt.matrixU();
   Eigen::MatrixXd w =
       Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(

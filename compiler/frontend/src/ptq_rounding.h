@@ -6,9 +6,10 @@
 // channel add up coherently. Here the weights of a channel are rounded one
 // input position at a time and each rounding error is spread over the
 // positions not yet rounded, through the inverse of the calibration inputs'
-// second-moment matrix H = sum x x^T, which minimises ||(W - Q) X||^2 over
-// the calibration patches X far better than nearest rounding. The scales stay
-// max|w| / 127 per channel; only the choice of the integer changes.
+// second-moment matrix H = sum x x^T: a greedy descent on ||(W - Q s) X||^2
+// over the calibration patches X that ends far below nearest rounding. The
+// scales are the caller's (max|w| / 127 per channel in the PTQ lowering);
+// only the choice of the integer changes.
 #pragma once
 
 #include <Eigen/Dense>
@@ -38,7 +39,8 @@ class ConvPatchMoments {
 // `row_scales` one positive step per row; returns the int8 codes, each in
 // [-127, 127]. `moments` is K x K; `damping` (a fraction of H's mean diagonal,
 // added to the diagonal) keeps the inverse defined when some directions never
-// occur in the calibration data.
+// occur in the calibration data. An input that is always zero is rounded to
+// nearest and passes no error on.
 std::vector<int8_t> round_with_error_feedback(std::span<const double> weights,
                                               std::span<const double> row_scales,
                                               const Eigen::MatrixXd& moments,

@@ -153,8 +153,9 @@ CalibrationStats collect_statistics(const FloatGraph& fg,
   // Tensors that may get one scale per channel: conv outputs that only convs
   // read, directly or through max pools (a scale per channel cannot cross an
   // add or the linear layer), with enough values per channel that at least
-  // ten lie beyond the percentile: PULP-Dronet's 7x7 maps, estimated per
-  // channel from 49 images, clip the held-out images (steering RMSE 0.012).
+  // ten lie beyond the percentile (options.percentile, whichever estimator
+  // then sets the thresholds): PULP-Dronet's 7x7 maps, estimated per channel
+  // from 49 images, clip the held-out images (steering RMSE 0.012).
   const double min_values = 10.0 / std::max(1.0 - options.percentile / 100.0, 1e-9);
   for (std::size_t k = 0; k < fg.ops.size(); ++k) {
     const FloatOp& op = fg.ops[k];
