@@ -19,10 +19,11 @@ enum class KernelId : uint8_t {
   avgpool_ho = 5,
   add_howo = 6,
   linear_co = 7,
+  conv2d_maxpool_co = 8,
   count
 };
 
-enum class OpKind : uint8_t { conv2d, maxpool, avgpool, add, linear };
+enum class OpKind : uint8_t { conv2d, maxpool, avgpool, add, linear, conv2d_maxpool };
 enum class SplitDim : uint8_t { out_rows, out_channels, out_pixels };
 
 struct KernelInfo {
@@ -42,6 +43,8 @@ inline constexpr std::array<KernelInfo, static_cast<std::size_t>(KernelId::count
     {KernelId::avgpool_ho, "avgpool_ho", OpKind::avgpool, SplitDim::out_rows},
     {KernelId::add_howo, "add_howo", OpKind::add, SplitDim::out_pixels},
     {KernelId::linear_co, "linear_co", OpKind::linear, SplitDim::out_channels},
+    {KernelId::conv2d_maxpool_co, "conv2d_maxpool_co", OpKind::conv2d_maxpool,
+     SplitDim::out_channels},
 }};
 
 // The table is indexed by id: entry i must describe KernelId i.
