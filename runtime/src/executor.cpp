@@ -7,6 +7,7 @@
 #include "wren/base/error.h"
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 
@@ -57,6 +58,8 @@ uint64_t work_ops(const KernelParams& params) {
     return uint64_t{static_cast<uint32_t>(p->out_h)} * static_cast<uint32_t>(p->out_w) *
            static_cast<uint32_t>(p->c) * static_cast<uint32_t>(p->k_h * p->k_w);
   }
+  if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&params))
+    return static_cast<uint64_t>(f->macs());
   if (const auto* a = std::get_if<kernels::AddParams>(&params))
     return 4 * uint64_t{static_cast<uint32_t>(a->pixels)} * static_cast<uint32_t>(a->c);
   const auto& l = std::get<kernels::LinearParams>(params);
@@ -138,6 +141,8 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
         } else {
           scratch = kernels::conv2d_scratch_bytes(node.kernel, *p);
         }
+      } else if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&node.params)) {
+        scratch = kernels::conv2d_maxpool_scratch_bytes(*f);
       }
       fast_scratch_per_thread_ = std::max(fast_scratch_per_thread_, align64(scratch));
     }
@@ -320,6 +325,24 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
           threads);
       break;
     }
+    case kernels::OpKind::conv2d_maxpool: {
+      const auto& p = std::get<kernels::Conv2dMaxpoolParams>(tile.params);
+      const kernels::Conv2dMaxpoolData d{at(BufferKind::input),
+                                         reinterpret_cast<const int8_t*>(at(BufferKind::weights)),
+                                         requant(), at(BufferKind::output)};
+      const BoundBuffer& scratch = tile.buffer(BufferKind::im2col);
+      team.fork_independent(
+          [&](int core) {
+            kernels::conv2d_maxpool_co(
+                {core, cores,
+                 {l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
+                  scratch.bytes_per_core},
+                 isa_},
+                p, d);
+          },
+          threads);
+      break;
+    }
     case kernels::OpKind::maxpool: {
       const auto& p = std::get<kernels::Pool2dParams>(tile.params);
       const void* in = at(BufferKind::input);
@@ -425,6 +448,14 @@ void Executor::run_fast() {
         }
         break;
       }
+      case kernels::OpKind::conv2d_maxpool: {
+        const auto& p = std::get<kernels::Conv2dMaxpoolParams>(node.params);
+        const kernels::Conv2dMaxpoolData d{in, weights, rq, out};
+        team.fork_independent(
+            [&](int core) { kernels::conv2d_maxpool_co({core, threads, slice(core), isa_}, p, d); },
+            threads_here);
+        break;
+      }
       case kernels::OpKind::maxpool: {
         const auto& p = std::get<kernels::Pool2dParams>(node.params);
         team.fork_independent(
@@ -471,6 +502,8 @@ void Executor::run_fast() {
     counters.kernel_calls = team.fork_count() - forks_before;
     if (const auto* c = std::get_if<kernels::Conv2dParams>(&node.params)) {
       counters.macs = static_cast<uint64_t>(c->macs());
+    } else if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&node.params)) {
+      counters.macs = static_cast<uint64_t>(f->macs());
     } else if (const auto* l = std::get_if<kernels::LinearParams>(&node.params)) {
       counters.macs =
           static_cast<uint64_t>(l->in_features) * static_cast<uint64_t>(l->out_features);

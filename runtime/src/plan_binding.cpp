@@ -72,6 +72,7 @@ OpKind op_kind(fb::OpType t, const Where& w) {
     case fb::OpType::avgpool: return OpKind::avgpool;
     case fb::OpType::add: return OpKind::add;
     case fb::OpType::linear: return OpKind::linear;
+    case fb::OpType::conv2d_maxpool: return OpKind::conv2d_maxpool;
   }
   bad(w, "unknown op type {}", static_cast<int>(t));
 }
@@ -123,6 +124,20 @@ KernelParams read_params(fb::OpParams type, const void* value, OpKind op, const 
         bad(w, "{}: {}", what, why);
       return p;
     }
+    case fb::OpParams::Conv2dMaxpoolParams: {
+      if (op != OpKind::conv2d_maxpool) break;
+      const auto* f = static_cast<const fb::Conv2dMaxpoolParams*>(value);
+      if ((f->conv() != nullptr &&
+           (!valid_dtype(f->conv()->in_type()) || !valid_dtype(f->conv()->out_type()))) ||
+          (f->pool() != nullptr &&
+           (!valid_dtype(f->pool()->in_type()) || !valid_dtype(f->pool()->out_type())))) {
+        bad(w, "{}: unknown dtype", what);
+      }
+      kernels::Conv2dMaxpoolParams p = plan_params::to_kernel(*f);
+      if (const std::string why = kernels::validate_conv2d_maxpool(p); !why.empty())
+        bad(w, "{}: {}", what, why);
+      return p;
+    }
     default: bad(w, "{}: unknown params type {}", what, static_cast<int>(type));
   }
   bad(w, "{}: params type {} does not match the node's op", what, static_cast<int>(type));
@@ -164,6 +179,11 @@ Extents extents(const KernelParams& params) {
         } else if constexpr (std::is_same_v<P, kernels::Pool2dParams>) {
           e.in1 = uint64_t(p.in_h) * p.in_w * p.c, e.in1_type = p.in_type;
           e.out = uint64_t(p.out_h) * p.out_w * p.c, e.out_type = p.out_type;
+        } else if constexpr (std::is_same_v<P, kernels::Conv2dMaxpoolParams>) {
+          const kernels::Conv2dParams& c = p.conv;
+          e.in1 = uint64_t(c.in_h) * c.in_w * c.in_c, e.in1_type = c.in_type;
+          e.out = uint64_t(p.pool.out_h) * p.pool.out_w * p.out_channels(), e.out_type = c.out_type;
+          e.weights = uint64_t(c.out_c) * c.k_h * c.k_w * c.in_c;
         } else if constexpr (std::is_same_v<P, kernels::AddParams>) {
           e.in1 = e.in2 = e.out = uint64_t(p.pixels) * p.c;
           e.in1_type = p.in1_type, e.in2_type = p.in2_type, e.out_type = p.out_type;
@@ -187,6 +207,8 @@ int out_channels(const KernelParams& params) {
           return p.c;
         else if constexpr (std::is_same_v<P, kernels::AddParams>)
           return p.c;
+        else if constexpr (std::is_same_v<P, kernels::Conv2dMaxpoolParams>)
+          return p.out_channels();
         else
           return p.out_features;
       },
@@ -196,6 +218,8 @@ int out_channels(const KernelParams& params) {
 uint64_t params_macs(const KernelParams& params) {
   if (const auto* c = std::get_if<kernels::Conv2dParams>(&params))
     return static_cast<uint64_t>(c->macs());
+  if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&params))
+    return static_cast<uint64_t>(f->macs());
   if (const auto* l = std::get_if<kernels::LinearParams>(&params)) {
     return uint64_t(l->in_features) * l->out_features;
   }
@@ -237,6 +261,13 @@ void bind_tensor_shapes(const BoundPlan& bp, const BoundNode& node, const Where&
     if (in.h != c->in_h || in.w != c->in_w || out.h != c->out_h || out.w != c->out_w) {
       bad(w, "tensor shapes do not match the convolution params");
     }
+  } else if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&node.params)) {
+    const BoundTensor& in = bp.tensors[static_cast<std::size_t>(node.inputs[0])];
+    const BoundTensor& out = bp.tensors[static_cast<std::size_t>(node.output)];
+    if (in.h != f->conv.in_h || in.w != f->conv.in_w || out.h != f->pool.out_h ||
+        out.w != f->pool.out_w) {
+      bad(w, "tensor shapes do not match the conv2d_maxpool params");
+    }
   } else if (const auto* p = std::get_if<kernels::Pool2dParams>(&node.params)) {
     const BoundTensor& in = bp.tensors[static_cast<std::size_t>(node.inputs[0])];
     const BoundTensor& out = bp.tensors[static_cast<std::size_t>(node.output)];
@@ -249,7 +280,8 @@ void bind_tensor_shapes(const BoundPlan& bp, const BoundNode& node, const Where&
 void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memories& mem,
                   const Where& w) {
   const Extents e = extents(node.params);
-  const bool needs_weights = node.op == OpKind::conv2d || node.op == OpKind::linear;
+  const bool needs_weights = node.op == OpKind::conv2d || node.op == OpKind::linear ||
+                             node.op == OpKind::conv2d_maxpool;
   const bool needs_requant =
       node.op == OpKind::avgpool || (needs_weights && e.out_type != DType::i32);
   // Requant scalars.
@@ -358,6 +390,15 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
         c->stride_w != nc.stride_w) {
       bad(w, "params kernel size or stride differ from the node's");
     }
+  } else if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&t.params)) {
+    const auto& nf = get_params<kernels::Conv2dMaxpoolParams>(node.params);
+    if (f->copies != nf.copies || f->conv.k_h != nf.conv.k_h || f->conv.k_w != nf.conv.k_w ||
+        f->conv.stride_h != nf.conv.stride_h || f->conv.stride_w != nf.conv.stride_w ||
+        f->conv.in_c != nf.conv.in_c || f->pool.k_h != nf.pool.k_h ||
+        f->pool.k_w != nf.pool.k_w || f->pool.stride_h != nf.pool.stride_h ||
+        f->pool.stride_w != nf.pool.stride_w) {
+      bad(w, "params kernel sizes, strides, input channels or copies differ from the node's");
+    }
   }
   t.macs = params_macs(t.params);
 
@@ -394,17 +435,22 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   if (t.in_ch_last) need(BufferKind::output, elems_bytes(e.out, e.out_type), 4);
   if (partial) need(BufferKind::psum, e.out * 4, 4);
   const bool rq_used =
-      node.op == OpKind::avgpool || ((node.op == OpKind::conv2d || node.op == OpKind::linear) &&
-                                     t.in_ch_last && e.out_type != DType::i32);
+      node.op == OpKind::avgpool || node.op == OpKind::conv2d_maxpool ||
+      ((node.op == OpKind::conv2d || node.op == OpKind::linear) && t.in_ch_last &&
+       e.out_type != DType::i32);
   if (rq_used) {
     t.requant_channels = node.requant.channels == 1 ? 1 : out_channels(t.params);
     need(BufferKind::requant, uint64_t(t.requant_channels) * 16, 8);
   }
   if (node.op == OpKind::linear && node.segment.bias_bytes > 0)
     need(BufferKind::bias, e.out * 4, 4);
-  if (node.op == OpKind::conv2d) {
+  if (node.op == OpKind::conv2d || node.op == OpKind::conv2d_maxpool) {
     const std::size_t scratch =
-        kernels::conv2d_scratch_bytes(node.kernel, get_params<kernels::Conv2dParams>(t.params));
+        node.op == OpKind::conv2d
+            ? kernels::conv2d_scratch_bytes(node.kernel,
+                                            get_params<kernels::Conv2dParams>(t.params))
+            : kernels::conv2d_maxpool_scratch_bytes(
+                  get_params<kernels::Conv2dMaxpoolParams>(t.params));
     if (scratch > 0) {
       const BoundBuffer& b = need(BufferKind::im2col, 0, 4);
       if (b.bytes_per_core < scratch) {
@@ -564,6 +610,9 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     t.offset = f->offset(), t.bytes = f->bytes();
     if (t.h <= 0 || t.w <= 0 || t.c <= 0)
       bad(top, "tensor {} '{}': shape {}x{}x{}", i, t.name, t.h, t.w, t.c);
+    t.copies = f->copies();
+    if (t.copies < 1 || t.c % t.copies != 0)
+      bad(top, "tensor {} '{}': {} copies do not divide its {} channels", i, t.name, t.copies, t.c);
     const uint64_t need = elems_bytes(uint64_t(t.h) * t.w * t.c, t.dtype);
     if (need != t.bytes)
       bad(top, "tensor {} '{}': {} bytes, its shape needs {}", i, t.name, t.bytes, need);

@@ -498,6 +498,57 @@ class Validator {
         }
         break;
       }
+      case fb::OpType::conv2d_maxpool: {
+        const fb::Conv2dMaxpoolParams* lp = node.params_as_Conv2dMaxpoolParams();
+        const fb::Conv2dMaxpoolParams* tp = tile.params_as_Conv2dMaxpoolParams();
+        if (!lp || !tp) return problem("{}: conv2d_maxpool params missing", where);
+        const kernels::Conv2dMaxpoolParams l = plan_params::to_kernel(*lp),
+                                           t = plan_params::to_kernel(*tp);
+        const std::string why = kernels::validate_conv2d_maxpool(t);
+        if (!why.empty()) return problem("{}: tile params invalid: {}", where, why);
+        // The pooled outputs read conv map rows [m0, m1); those read the input.
+        const auto chain = [&](int o0, int n, const int pool[3], int map_size, const int conv[3],
+                               int in_size, int got_map_size, int got_pool_lo, int got_pool_hi,
+                               int got_begin, int got_size, int got_lo, int got_hi,
+                               const char* dim) {
+          const int ps = o0 * pool[0] - pool[2], pe = (o0 + n - 1) * pool[0] - pool[2] + pool[1];
+          const int m0 = std::max(0, ps), m1 = std::min(map_size, pe);
+          if (got_map_size != m1 - m0 || got_pool_lo != m0 - ps || got_pool_hi != pe - m1) {
+            problem("{}: {} conv map [{}, {}) pads {}/{}, the tile says {} rows pads {}/{}", where,
+                    dim, m0, m1, m0 - ps, pe - m1, got_map_size, got_pool_lo, got_pool_hi);
+          }
+          extent(m0, m1 - m0, conv[0], conv[1], conv[2], in_size, got_begin, got_size, got_lo,
+                 got_hi, dim);
+        };
+        const int pool_h[3] = {l.pool.stride_h, l.pool.k_h, l.pool.pad_top};
+        const int pool_w[3] = {l.pool.stride_w, l.pool.k_w, l.pool.pad_left};
+        const int conv_h[3] = {l.conv.stride_h, l.conv.k_h, l.conv.pad_top};
+        const int conv_w[3] = {l.conv.stride_w, l.conv.k_w, l.conv.pad_left};
+        chain(tile.out_row_begin(), tile.out_rows(), pool_h, l.conv.out_h, conv_h, in.h(),
+              t.conv.out_h, t.pool.pad_top, t.pool.pad_bottom, tile.in_row_begin(), tile.in_rows(),
+              t.conv.pad_top, t.conv.pad_bottom, "rows");
+        chain(tile.out_col_begin(), tile.out_cols(), pool_w, l.conv.out_w, conv_w, in.w(),
+              t.conv.out_w, t.pool.pad_left, t.pool.pad_right, tile.in_col_begin(),
+              tile.in_cols(), t.conv.pad_left, t.conv.pad_right, "cols");
+        if (t.copies != l.copies || tile.out_chs() % l.copies != 0 ||
+            tile.out_ch_begin() % l.copies != 0 || t.conv.out_c * t.copies != tile.out_chs() ||
+            t.pool.out_h != tile.out_rows() || t.pool.out_w != tile.out_cols() ||
+            t.conv.in_h != tile.in_rows() || t.conv.in_w != tile.in_cols() ||
+            t.conv.in_c != l.conv.in_c || tile.in_chs() != l.conv.in_c ||
+            t.conv.k_h != l.conv.k_h || t.conv.k_w != l.conv.k_w ||
+            t.pool.k_h != l.pool.k_h || t.pool.k_w != l.pool.k_w ||
+            t.conv.out_type != l.conv.out_type || t.conv.in_type != l.conv.in_type) {
+          problem("{}: conv2d_maxpool tile params disagree with the tile geometry", where);
+        }
+        const fb::L1Buffer* s = find(tile, fb::BufferKind::im2col);
+        const uint64_t need = kernels::conv2d_maxpool_scratch_bytes(t);
+        if (!s || s->bytes_per_core() < need ||
+            uint64_t{s->bytes_per_core()} * cores_ > s->bytes()) {
+          problem("{}: im2col scratch missing or smaller than {} B x {} cores", where, need,
+                  cores_);
+        }
+        break;
+      }
       case fb::OpType::add: {
         const fb::AddParams* tp = tile.params_as_AddParams();
         if (!tp) return problem("{}: add params missing", where);
@@ -540,6 +591,14 @@ class Validator {
                   const uint64_t i = k % ics, w = (k / ics) % kk, o = k / ics / kk;
                   return seg_tag(seg->weights_offset() + ((oc0 + o) * kk + w) * cin + ic0 + i);
                 });
+    } else if (node.op() == fb::OpType::conv2d_maxpool) {
+      const kernels::Conv2dMaxpoolParams l =
+          plan_params::to_kernel(*node.params_as_Conv2dMaxpoolParams());
+      const uint64_t filter = static_cast<uint64_t>(l.conv.k_h) * l.conv.k_w * l.conv.in_c;
+      const uint64_t first = static_cast<uint64_t>(oc0 / l.copies);
+      expect_l1(where + " weights", find(tile, fb::BufferKind::weights),
+                static_cast<uint64_t>(ocs / l.copies) * filter,
+                [&](uint64_t k) { return seg_tag(seg->weights_offset() + first * filter + k); });
     } else if (node.op() == fb::OpType::linear) {
       const uint64_t in = static_cast<uint64_t>(node.params_as_LinearParams()->in_features());
       expect_l1(where + " weights", find(tile, fb::BufferKind::weights), ocs * in, [&](uint64_t k) {

@@ -69,7 +69,7 @@ PtqCalibration calibration() {
 }
 
 TEST(ChannelScales, TheReaderFoldsThemIntoItsWeightsAndMoments) {
-  const ir::Graph g = lower_quantized(two_convs(), calibration(), 1.0 / 255.0);
+  const ir::Graph g = lower_quantized(two_convs(), calibration(), {1.0 / 255.0});
   const ir::Tensor& a = g.tensor(g.ops[0].output);
   ASSERT_EQ(a.channel_scales.size(), 2u);
   EXPECT_EQ(a.scale, 0.0);
@@ -98,7 +98,7 @@ TEST(ChannelScales, TheReaderFoldsThemIntoItsWeightsAndMoments) {
 }
 
 TEST(ChannelScales, EachChannelIsDecodedWithItsOwnStep) {
-  const ir::Graph g = lower_quantized(two_convs(), calibration(), 1.0 / 255.0);
+  const ir::Graph g = lower_quantized(two_convs(), calibration(), {1.0 / 255.0});
   formats::GrayImage img;
   img.width = img.height = 4;
   for (int i = 0; i < 16; ++i) img.pixels.push_back(static_cast<uint8_t>(i * 17));  // 0..255

@@ -239,7 +239,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     if (layers_model) {
       const auto fl = layers_model->run(img, input_scale);
       for (const runtime::LayerOutput& l : r.layers) {
-        auto it = float_index.find(l.name);
+        auto it = float_index.find(fe::compared_layer(l.name));
         if (it == float_index.end())
           fail(ErrorCode::invalid_plan, "{}: layer '{}' has no float counterpart in {}", o.model,
                l.name, o.float_model);
@@ -249,7 +249,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
         const runtime::BoundTensor& t = plan.tensors[static_cast<std::size_t>(node->output)];
         const std::span<const double> scales =
             t.channel_scales.empty() ? std::span<const double>(&t.scale, 1) : t.channel_scales;
-        meter.add_layer(l.name, fl[it->second], l.values, scales);
+        meter.add_layer(l.name, fl[it->second], l.values, scales, t.copies);
       }
     }
     std::optional<perception::PerceptionOutput> cf, cq;

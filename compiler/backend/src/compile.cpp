@@ -94,6 +94,23 @@ void check_graph(const ir::Graph& g) {
         check_requant(op, p.out_c, p.out_type != kernels::DType::i32);
         break;
       }
+      case ir::OpType::conv2d_maxpool: {
+        const auto& p = op.conv_pool();
+        why = kernels::validate_conv2d_maxpool(p);
+        if (!why.empty()) break;
+        const auto& c = p.conv;
+        expect_shape(op, in, c.in_h, c.in_w, c.in_c, "input");
+        expect_shape(op, out, p.pool.out_h, p.pool.out_w, p.out_channels(), "output");
+        expect_dtype(op, in, c.in_type, "input");
+        expect_dtype(op, out, c.out_type, "output");
+        const std::size_t w = static_cast<std::size_t>(c.out_c) * c.k_h * c.k_w * c.in_c;
+        if (op.weights.size() != w) {
+          fail(ErrorCode::invalid_model, "layer '{}': {} weights, expected {} (OHWI {}x{}x{}x{})",
+               op.name, op.weights.size(), w, c.out_c, c.k_h, c.k_w, c.in_c);
+        }
+        check_requant(op, p.out_channels(), true);
+        break;
+      }
       case ir::OpType::maxpool:
       case ir::OpType::avgpool: {
         const auto& p = op.pool();
@@ -310,6 +327,7 @@ CompileResult compile_graph(const ir::Graph& g, const Target& target) {
     ft->dtype = plan_params::to_fb(src.dtype);
     ft->scale = src.scale;
     ft->channel_scales = src.channel_scales;
+    ft->copies = src.copies;
     ft->level = fb::MemLevel::l2;
     ft->bytes = static_cast<uint32_t>(tensor_bytes(src));
     const int b = mem.tensor_buffer[t];

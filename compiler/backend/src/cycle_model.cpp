@@ -125,6 +125,22 @@ double pool_cycles(const Target& target, const kernels::Pool2dParams& p) {
   return slowest + team_overhead(c);
 }
 
+double conv2d_maxpool_cycles(const Target& target, const kernels::Conv2dMaxpoolParams& p) {
+  const KernelCost& c = target.cost;
+  const double conv = conv2d_cycles(target, KernelId::conv2d_im2col_co, p.conv, false);
+  double extra = 0;
+  for (int core = 0; core < target.cores; ++core) {
+    const kernels::Range ch = kernels::split_range(p.conv.out_c, core, target.cores);
+    const double maps = static_cast<double>(p.conv.out_h) * p.conv.out_w * ch.size();
+    const double pooled = static_cast<double>(p.pool.out_h) * p.pool.out_w * ch.size() * p.copies;
+    extra = std::max(extra, maps * (p.copies - 1) * c.block_epilogue_cycles / 8 +
+                                pooled * (static_cast<double>(p.pool.k_h) * p.pool.k_w *
+                                              c.pool_cycles_per_window_element +
+                                          c.pool_output_cycles));
+  }
+  return conv + extra;
+}
+
 double add_cycles(const Target& target, const kernels::AddParams& p) {
   const KernelCost& c = target.cost;
   double slowest = 0;

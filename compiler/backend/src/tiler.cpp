@@ -6,6 +6,7 @@
 #include <set>
 
 #include "wren/base/error.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/select.h"
 
 namespace wren::backend {
@@ -186,6 +187,16 @@ std::vector<Choice> LayerTiler::candidates() {
                 for (int ic : ics) out.push_back({r, c, oc, depthwise ? oc : ic, k, double_buffer});
         break;
       }
+      case ir::OpType::conv2d_maxpool: {
+        // Output-channel tiles hold whole accumulators (all their copies).
+        const auto& p = op_.conv_pool();
+        for (int r : rows_list())
+          for (int c : cols_list(split_cols))
+            for (int oc : distinct_tile_sizes(p.conv.out_c, 4))
+              out.push_back({r, c, oc * p.copies, p.conv.in_c, KernelId::conv2d_maxpool_co,
+                             double_buffer});
+        break;
+      }
       case ir::OpType::maxpool:
       case ir::OpType::avgpool: {
         const KernelId k =
@@ -229,6 +240,8 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
   const bool is_pool = op_.type == ir::OpType::maxpool || op_.type == ir::OpType::avgpool;
   const bool is_add = op_.type == ir::OpType::add;
   const bool is_linear = op_.type == ir::OpType::linear;
+  const bool is_conv_pool = op_.type == ir::OpType::conv2d_maxpool;
+  const int copies = is_conv_pool ? op_.conv_pool().copies : 1;
 
   // Geometry of each dimension.
   const std::vector<Span1> row_t = split_even(is_linear ? 1 : out_->shape.h, ch.rows);
@@ -254,8 +267,34 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
   if (n_tiles > static_cast<std::size_t>(kMaxTilesPerLayer)) return false;
 
   std::vector<Extent> ey, ex;
+  // conv2d_maxpool: the conv map rows / columns a tile's pooled outputs read
+  // (their extents give the input's).
+  std::vector<Extent> map_y, map_x;
   int max_in_rows = 1, max_in_cols = 1;
-  if (is_conv || is_pool) {
+  if (is_conv_pool) {
+    const auto& [cv, pl, k] = op_.conv_pool();
+    const auto chain = [](Span1 out, int pool_s, int pool_k, int pool_pad, int map_size,
+                          int conv_s, int conv_k, int conv_pad, int in_size,
+                          std::vector<Extent>& map, std::vector<Extent>& in, int& max_in) {
+      map.push_back(input_extent(out, pool_s, pool_k, pool_pad, map_size));
+      if (map.back().size <= 0) return false;
+      in.push_back(
+          input_extent({map.back().begin, map.back().size}, conv_s, conv_k, conv_pad, in_size));
+      if (in.back().size <= 0) return false;
+      max_in = std::max(max_in, in.back().size);
+      return true;
+    };
+    for (Span1 r : row_t) {
+      if (!chain(r, pl.stride_h, pl.k_h, pl.pad_top, cv.out_h, cv.stride_h, cv.k_h, cv.pad_top,
+                 cv.in_h, map_y, ey, max_in_rows))
+        return false;
+    }
+    for (Span1 c : col_t) {
+      if (!chain(c, pl.stride_w, pl.k_w, pl.pad_left, cv.out_w, cv.stride_w, cv.k_w, cv.pad_left,
+                 cv.in_w, map_x, ex, max_in_cols))
+        return false;
+    }
+  } else if (is_conv || is_pool) {
     for (Span1 r : row_t) {
       ey.push_back(input_extent(r, s_h, k_h, p_t, in_->shape.h));
       if (ey.back().size <= 0) return false;
@@ -298,6 +337,10 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
         tp.in_c = dense_conv ? max_ic : p.in_c;
         scratch_per_core = align_up(kernels::conv2d_im2col_scratch_bytes(tp), align);
       }
+    } else if (is_conv_pool) {
+      const auto& p = op_.conv_pool();
+      w_bytes = static_cast<uint64_t>(max_oc / copies) * p.conv.k_h * p.conv.k_w * p.conv.in_c;
+      scratch_per_core = align_up(kernels::conv2d_maxpool_scratch_bytes(p), align);
     }
   }
 
@@ -427,6 +470,12 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
             } else if (depthwise) {
               tw = static_cast<uint64_t>(oc.size) * k_area;
               t = l2_to_l1_flat(wbase + static_cast<uint64_t>(oc.begin) * k_area, w_at[w_slot], tw);
+            } else if (is_conv_pool) {
+              const auto& cv = op_.conv_pool().conv;
+              const uint64_t filter = static_cast<uint64_t>(cv.k_h) * cv.k_w * cv.in_c;
+              tw = static_cast<uint64_t>(oc.size / copies) * filter;
+              t = l2_to_l1_flat(wbase + static_cast<uint64_t>(oc.begin / copies) * filter,
+                                w_at[w_slot], tw);
             } else {
               tw = layout_.weights_bytes;
               t = l2_to_l1_flat(wbase, w_at[w_slot], tw);
@@ -510,6 +559,22 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
                                       static_cast<uint32_t>(scratch_per_core)});
             }
             tile.params = tp;
+          } else if (is_conv_pool) {
+            kernels::Conv2dMaxpoolParams tp = op_.conv_pool();
+            tp.conv.in_h = tile.in_rows, tp.conv.in_w = tile.in_cols;
+            tp.conv.pad_top = ey[ri].pad_lo, tp.conv.pad_bottom = ey[ri].pad_hi;
+            tp.conv.pad_left = ex[ci].pad_lo, tp.conv.pad_right = ex[ci].pad_hi;
+            tp.conv.out_h = map_y[ri].size, tp.conv.out_w = map_x[ci].size;
+            tp.conv.out_c = oc.size / copies;
+            tp.pool.in_h = map_y[ri].size, tp.pool.in_w = map_x[ci].size, tp.pool.c = oc.size;
+            tp.pool.pad_top = map_y[ri].pad_lo, tp.pool.pad_bottom = map_y[ri].pad_hi;
+            tp.pool.pad_left = map_x[ci].pad_lo, tp.pool.pad_right = map_x[ci].pad_hi;
+            tp.pool.out_h = tile.out_rows, tp.pool.out_w = tile.out_cols;
+            compute = conv2d_maxpool_cycles(target_, tp);
+            tile.buffers.push_back({BufferKind::im2col, im2col_at[0],
+                                    static_cast<uint32_t>(scratch_per_core * target_.cores), 0,
+                                    static_cast<uint32_t>(scratch_per_core)});
+            tile.params = tp;
           } else if (is_pool) {
             kernels::Pool2dParams tp = op_.pool();
             tp.in_h = tile.in_rows, tp.in_w = tile.in_cols, tp.c = oc.size;
@@ -578,7 +643,7 @@ LayerTiling LayerTiler::run() {
 
 ParamLayout param_layout(const ir::Op& op) {
   ParamLayout l;
-  if (op.type == ir::OpType::add || op.type == ir::OpType::maxpool) return l;
+  if (op.type == ir::OpType::add || op.type == ir::OpType::maxpool) return l;  // no constants
   uint64_t cursor = 0;
   l.weights_offset = 0;
   l.weights_bytes = static_cast<uint32_t>(op.weights.size());

@@ -62,24 +62,30 @@ void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& qua
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
-                              const ir::TensorData& quantized, std::span<const double> scales) {
+                              const ir::TensorData& quantized, std::span<const double> scales,
+                              int copies) {
   std::vector<int32_t> values(static_cast<std::size_t>(quantized.elements()));
   for (std::size_t i = 0; i < values.size(); ++i) values[i] = quantized.at(i);
-  add_layer(name, reference, values, scales);
+  add_layer(name, reference, values, scales, copies);
 }
 
 void AccuracyMeter::add_layer(const std::string& name, std::span<const float> reference,
-                              std::span<const int32_t> quantized, std::span<const double> scales) {
-  if (reference.size() != quantized.size() || scales.empty()) {
-    fail(ErrorCode::internal, "layer '{}': float has {} values, quantized {} ({} scales)", name,
-         reference.size(), quantized.size(), scales.size());
+                              std::span<const int32_t> quantized, std::span<const double> scales,
+                              int copies) {
+  const auto k = static_cast<std::size_t>(copies);
+  if (copies < 1 || reference.size() * k != quantized.size() || scales.empty()) {
+    fail(ErrorCode::internal,
+         "layer '{}': float has {} values, quantized {} ({} scales, {} copies)", name,
+         reference.size(), quantized.size(), scales.size(), copies);
   }
   auto it =
       std::find_if(layers_.begin(), layers_.end(), [&](const Layer& l) { return l.name == name; });
   if (it == layers_.end()) it = layers_.insert(layers_.end(), Layer{name, 0.0, 0.0});
   for (std::size_t i = 0; i < reference.size(); ++i) {
     const double r = reference[i];
-    const double e = r - quantized[i] * scales[i % scales.size()];
+    double q = 0.0;
+    for (std::size_t j = i * k; j < (i + 1) * k; ++j) q += quantized[j] * scales[j % scales.size()];
+    const double e = r - q;
     it->signal += r * r;
     it->noise += e * e;
   }
@@ -142,7 +148,7 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
       const auto f = layers_model->run(img, options.input_scale);
       for (std::size_t k = 0; k < quantized.ops.size(); ++k) {
         const ir::Op& op = quantized.ops[k];
-        auto it = float_index.find(op.name);
+        auto it = float_index.find(compared_layer(op.name));
         if (it == float_index.end()) {
           fail(ErrorCode::invalid_model,
                "layer '{}' of the quantized graph has no float counterpart in {}", op.name,
@@ -151,7 +157,7 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
         const ir::Tensor& t = quantized.tensor(op.output);
         const std::span<const double> scales =
             t.channel_scales.empty() ? std::span<const double>(&t.scale, 1) : t.channel_scales;
-        meter.add_layer(op.name, f[it->second], q[k], scales);
+        meter.add_layer(op.name, f[it->second], q[k], scales, t.copies);
       }
     }
     if (options.progress)

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "ptq_rounding.h"
 #include "wren/base/error.h"
@@ -27,8 +29,8 @@ double reference_scale(const ir::Tensor& t) {
 }
 
 void require_tensor_scale(const ir::Tensor& t, const std::string& op) {
-  if (!t.channel_scales.empty())
-    fail(ErrorCode::internal, "op '{}': input '{}' has per-channel scales", op, t.name);
+  if (!t.channel_scales.empty() || t.copies != 1)
+    fail(ErrorCode::internal, "op '{}': input '{}' has per-channel scales or copies", op, t.name);
 }
 
 int levels_of(kernels::DType t) {
@@ -45,8 +47,11 @@ int32_t clamp_bound(double real, double scale, kernels::DType t, bool low) {
 
 class PtqLowering {
  public:
-  PtqLowering(const FloatGraph& g, const PtqCalibration& calib, double input_scale)
-      : f_(g), calib_(calib), input_scale_(input_scale) {}
+  PtqLowering(const FloatGraph& g, const PtqCalibration& calib, const PtqLoweringOptions& options)
+      : f_(g), calib_(calib), options_(options), readers_(g.tensors.size()) {
+    for (std::size_t i = 0; i < g.ops.size(); ++i)
+      for (int t : g.ops[i].inputs) readers_.at(static_cast<std::size_t>(t)).push_back(i);
+  }
 
   ir::Graph run() {
     g_.name = f_.name;
@@ -58,10 +63,12 @@ class PtqLowering {
            "float model '{}': input has {} channels; wren quantizes grayscale (1 channel) inputs",
            f_.name, in.shape.c);
     }
-    g_.input = g_.add_tensor(ir::Tensor{in.name, in.shape, kernels::DType::u8, input_scale_});
+    g_.input =
+        g_.add_tensor(ir::Tensor{in.name, in.shape, kernels::DType::u8, options_.input_scale});
     ids_[f_.input] = g_.input;
     for (std::size_t i = 0; i < f_.ops.size(); ++i) {
       const FloatOp& op = f_.ops[i];
+      if (absorbed_.count(i) != 0) continue;
       switch (op.type) {
         case FloatOpType::conv:
           lower_conv(op, i < calib_.conv_moments.size() ? &calib_.conv_moments[i] : nullptr);
@@ -128,12 +135,20 @@ class PtqLowering {
 
   void lower_conv(const FloatOp& op, const Eigen::MatrixXd* moments) {
     ir::Op o = base_op(op, ir::OpType::conv2d);
-    const ir::Tensor in = in_tensor(op, 0);  // a copy: activation_out() grows the tensor list
+    const ir::Tensor& stored = in_tensor(op, 0);
+    const int in_copies = stored.copies;
+    if (in_copies > 1 && op.conv.groups != 1)
+      fail(ErrorCode::internal, "op '{}': a grouped conv reads channel copies", op.name);
+    // The weights are quantized against the logical channels; each copy of a
+    // channel then gets the same weight, and one accumulator unit is
+    // 1 / in_copies of a logical step.
+    const ir::Tensor in = logical_view(stored);  // a copy: activation_out() grows the tensor list
     // An input with per-channel scales is read at its coarsest step s_in:
     // input channel c's weights are multiplied by gain[c] = scale_c / s_in
     // (its codes, read as multiples of s_in, are its values times s_in / scale_c:
     // the moments scale by that factor on both sides).
     const double s_in = reference_scale(in);
+    const double s_acc_in = s_in / in_copies;
     std::vector<double> weights = op.weights;
     std::optional<Eigen::MatrixXd> scaled_moments;
     if (!in.channel_scales.empty()) {
@@ -155,6 +170,8 @@ class PtqLowering {
     }
     const int out_id = activation_out(op);
     const ir::Tensor& out = g_.tensor(out_id);
+    const FloatOp* pool = fusable_pool(op, out);
+    const int out_copies = pool != nullptr ? options_.pooled_copies : 1;
     auto p = op.conv;
     p.in_type = in.dtype;
     p.out_type = out.dtype;
@@ -177,7 +194,8 @@ class PtqLowering {
       // is floored at 2^-24 of the layer's (their weights become 0), and raised
       // until the bias fits int32.
       double s = std::max(m, std::ldexp(layer_max, -24)) / 127.0;
-      s = std::max(s, std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_in * 2147483647.0));
+      s = std::max(s,
+                   std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_acc_in * 2147483647.0));
       s_w[static_cast<std::size_t>(c)] = s > 0.0 ? s : 1.0;
       switched_off[static_cast<std::size_t>(c)] = m < std::ldexp(layer_max, -24);
     }
@@ -193,22 +211,104 @@ class PtqLowering {
       if (switched_off[cu])
         std::fill_n(o.weights.begin() + static_cast<std::ptrdiff_t>(cu * per_oc), per_oc,
                     int8_t{0});
-      const double b = std::nearbyint(op.bias[cu] / (s_in * s_w[cu]));
+      const double b = std::nearbyint(op.bias[cu] / (s_acc_in * s_w[cu]));
       if (std::fabs(b) > 2147483647.0) {
         fail(ErrorCode::invalid_model,
              "op '{}': channel {}'s bias {} does not fit int32 at scale {}", op.name, c,
-             op.bias[cu], s_in * s_w[cu]);
+             op.bias[cu], s_acc_in * s_w[cu]);
       }
       bias[cu] = static_cast<int32_t>(b);
-      ratio[cu] = s_in * s_w[cu] / out.scale_of(c);
+      ratio[cu] = s_acc_in * s_w[cu] * out_copies / out.scale_of(c);
     }
     // Per-channel output scales exist only where these are the type's limits.
     const int32_t lo = clamp_bound(op.lo, reference_scale(out), out.dtype, true);
     const int32_t hi = clamp_bound(op.hi, reference_scale(out), out.dtype, false);
     o.rq = multiplier_requant(o, bias, ratio, lo, hi);
+    if (in_copies > 1) {
+      o.weights = repeat_each(o.weights, in_copies, 1);
+      p.in_c *= in_copies;
+    }
     o.params = p;
     o.output = out_id;
+    if (pool != nullptr) fuse_pool(o, *pool, out_copies);
     g_.ops.push_back(std::move(o));
+  }
+
+  // The max pool that alone reads `op`'s output, when that output has
+  // per-channel scales and copies are asked for: conv, copies and pool then
+  // run fused, and the full-resolution map is never stored.
+  const FloatOp* fusable_pool(const FloatOp& op, const ir::Tensor& out) const {
+    if (options_.pooled_copies <= 1 || out.channel_scales.empty() || op.conv.groups != 1)
+      return nullptr;
+    const auto& readers = readers_.at(static_cast<std::size_t>(op.output));
+    if (readers.size() != 1 || op.output == f_.output) return nullptr;
+    const FloatOp& reader = f_.ops.at(readers.front());
+    return reader.type == FloatOpType::maxpool ? &reader : nullptr;
+  }
+
+  // `t` as one channel per logical channel (each copy's scale times copies).
+  static ir::Tensor logical_view(const ir::Tensor& t) {
+    ir::Tensor v = t;
+    if (t.copies == 1) return v;
+    v.copies = 1;
+    v.shape.c /= t.copies;
+    v.scale *= t.copies;
+    v.channel_scales.clear();
+    for (std::size_t c = 0; c < t.channel_scales.size(); c += static_cast<std::size_t>(t.copies))
+      v.channel_scales.push_back(t.channel_scales[c] * t.copies);
+    return v;
+  }
+
+  // Each run of `run` elements of `v` repeated `times` times in place:
+  // run 1 duplicates every element (OHWI input channels), a whole filter
+  // duplicates output channels.
+  template <typename T>
+  static std::vector<T> repeat_each(const std::vector<T>& v, int times, std::size_t run) {
+    std::vector<T> r;
+    r.reserve(v.size() * static_cast<std::size_t>(times));
+    for (std::size_t i = 0; i < v.size(); i += run)
+      for (int j = 0; j < times; ++j) r.insert(r.end(), v.begin() + i, v.begin() + i + run);
+    return r;
+  }
+
+  // Turns conv `o` (its requant at the fine step scale_c / k) into
+  // conv2d_maxpool with `pool`. Channel c becomes k copies: copy j is
+  // floor((u + j) / k) of the fine value u, and sum_j floor((u + j) / k) = u
+  // (Hermite's identity), so the copies sum to u exactly; with k a power of
+  // two that is o's requant with add + j * 2^shift and shift + log2(k). Its
+  // output tensor becomes the pool's, with k copies of each channel.
+  void fuse_pool(ir::Op& o, const FloatOp& pool, int k) {
+    const int log2k = std::countr_zero(static_cast<unsigned>(k));
+    if (k != (1 << log2k) || k > 64)
+      fail(ErrorCode::invalid_config, "copies must be a power of two up to 64, got {}", k);
+    kernels::Requant rq = o.rq;
+    rq.mul = repeat_each(o.rq.mul, k, 1);
+    rq.add.clear();
+    for (int64_t a : o.rq.add)
+      for (int j = 0; j < k; ++j) rq.add.push_back(a + (int64_t{j} << o.rq.shift));
+    rq.shift = o.rq.shift + log2k;
+    kernels::Conv2dMaxpoolParams fused;
+    fused.conv = o.conv();
+    fused.copies = k;
+    fused.pool = pool.pool;
+    fused.pool.c = fused.out_channels();
+    fused.pool.in_type = fused.pool.out_type = fused.conv.out_type;
+    check_requant(o, rq, fused.out_channels());
+    o.rq = std::move(rq);
+    o.type = ir::OpType::conv2d_maxpool;
+    o.params = fused;
+    o.name += "+" + pool.name;
+    o.source_nodes.insert(o.source_nodes.end(), pool.source_nodes.begin(),
+                          pool.source_nodes.end());
+    ir::Tensor& t = g_.tensors.at(static_cast<std::size_t>(o.output));
+    const FloatTensor& pooled = f_.tensor(pool.output);
+    t.name = pooled.name;
+    t.shape = {pooled.shape.h, pooled.shape.w, pooled.shape.c * k};
+    t.copies = k;
+    t.channel_scales = repeat_each(t.channel_scales, k, 1);
+    for (double& s : t.channel_scales) s /= k;
+    ids_[pool.output] = o.output;
+    absorbed_.insert(static_cast<std::size_t>(&pool - f_.ops.data()));
   }
 
   // The largest common shift whose multipliers and offsets stay in the
@@ -242,9 +342,13 @@ class PtqLowering {
     const ir::Tensor in = in_tensor(op, 0);
     auto p = op.pool;
     p.in_type = p.out_type = in.dtype;
+    p.c = in.shape.c;  // copies pool independently: each is monotonic in the value
     o.params = p;
     const FloatTensor& t = f_.tensor(op.output);
-    o.output = g_.add_tensor(ir::Tensor{t.name, t.shape, in.dtype, in.scale, in.channel_scales});
+    ir::Shape shape = t.shape;
+    shape.c = in.shape.c;
+    o.output = g_.add_tensor(
+        ir::Tensor{t.name, shape, in.dtype, in.scale, in.channel_scales, in.copies});
     ids_[op.output] = o.output;
     g_.ops.push_back(std::move(o));
   }
@@ -332,7 +436,9 @@ class PtqLowering {
 
   const FloatGraph& f_;
   const PtqCalibration& calib_;
-  double input_scale_;
+  PtqLoweringOptions options_;
+  std::vector<std::vector<std::size_t>> readers_;  // float tensor id -> reading op indices
+  std::set<std::size_t> absorbed_;                 // float ops fused into an earlier op
   ir::Graph g_;
   std::map<int, int> ids_;  // float tensor id -> integer tensor id
 };
@@ -340,12 +446,12 @@ class PtqLowering {
 }  // namespace
 
 ir::Graph lower_quantized(const FloatGraph& graph, const PtqCalibration& calibration,
-                          double input_scale) {
+                          const PtqLoweringOptions& options) {
   if (calibration.thresholds.size() != graph.tensors.size()) {
     fail(ErrorCode::internal, "float model '{}': {} thresholds for {} tensors", graph.name,
          calibration.thresholds.size(), graph.tensors.size());
   }
-  return PtqLowering(graph, calibration, input_scale).run();
+  return PtqLowering(graph, calibration, options).run();
 }
 
 }  // namespace wren::frontend

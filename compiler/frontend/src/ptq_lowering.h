@@ -51,7 +51,16 @@ struct PtqCalibration {
   std::vector<Eigen::MatrixXd> conv_moments;
 };
 
+struct PtqLoweringOptions {
+  double input_scale = 1.0 / 255.0;
+  // A conv output with per-channel scales that a max pool alone reads is
+  // stored as this many int8 copies per channel (log2 more bits), with the
+  // conv, the copies and the pool fused into one conv2d_maxpool; the convs
+  // reading the pool repeat each weight over the copies. 1: plain int8.
+  int pooled_copies = 1;
+};
+
 ir::Graph lower_quantized(const FloatGraph& graph, const PtqCalibration& calibration,
-                          double input_scale);
+                          const PtqLoweringOptions& options);
 
 }  // namespace wren::frontend

@@ -243,7 +243,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
       for (const MagnitudeHistogram& h : stats.channel_hist[t])
         calib.channel_thresholds[t].push_back(estimate_threshold(h, e, levels, options.percentile));
     }
-    ir::Graph g = lower_quantized(fg, calib, options.input_scale);
+    ir::Graph g = lower_quantized(fg, calib, {options.input_scale, options.pooled_copies});
     if (options.correct_output_bias)
       correct_output_bias(g, images, stats.reference_raw, options.progress);
     const EstimatorScore s = score(g, e, images, stats.reference, options.progress);

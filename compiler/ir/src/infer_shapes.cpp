@@ -40,6 +40,10 @@ Shape inferred_output_shape(const Op& op) {
     case OpType::avgpool: return {op.pool().out_h, op.pool().out_w, op.pool().c};
     case OpType::add: return {};  // same as its inputs: decided by infer_shapes
     case OpType::linear: return {1, 1, op.linear().out_features};
+    case OpType::conv2d_maxpool: {
+      const auto& p = op.conv_pool();
+      return {p.pool.out_h, p.pool.out_w, p.out_channels()};
+    }
   }
   return {};
 }
@@ -82,6 +86,23 @@ void infer_shapes(Graph& g) {
         if (p.out_type != DType::i32) check_requant(op, p.out_c);
         out_shape = inferred_output_shape(op);
         out_type = p.out_type;
+        break;
+      }
+      case OpType::conv2d_maxpool: {
+        const auto& p = op.conv_pool();
+        const std::string problem = kernels::validate_conv2d_maxpool(p);
+        expect(op, problem.empty(), problem);
+        const auto& c = p.conv;
+        expect(op, in.shape == Shape{c.in_h, c.in_w, c.in_c},
+               fmt::format("input {} does not match its parameters [{}, {}, {}]", to_text(in.shape),
+                           c.in_h, c.in_w, c.in_c));
+        expect(op, in.dtype == c.in_type, "input dtype differs from in_type");
+        const std::size_t w = static_cast<std::size_t>(c.out_c) * c.k_h * c.k_w * c.in_c;
+        expect(op, op.weights.size() == w,
+               fmt::format("has {} weights, expected {} (OHWI)", op.weights.size(), w));
+        check_requant(op, p.out_channels());
+        out_shape = inferred_output_shape(op);
+        out_type = c.out_type;
         break;
       }
       case OpType::maxpool:

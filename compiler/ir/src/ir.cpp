@@ -25,6 +25,7 @@ const char* op_type_name(OpType t) {
     case OpType::avgpool: return "avgpool";
     case OpType::add: return "add";
     case OpType::linear: return "linear";
+    case OpType::conv2d_maxpool: return "conv2d_maxpool";
   }
   return "unknown";
 }
@@ -32,6 +33,7 @@ const char* op_type_name(OpType t) {
 long long Op::macs() const {
   switch (type) {
     case OpType::conv2d: return conv().macs();
+    case OpType::conv2d_maxpool: return conv_pool().macs();
     case OpType::linear: return static_cast<long long>(linear().in_features) * linear().out_features;
     default: return 0;
   }

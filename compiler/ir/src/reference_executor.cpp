@@ -94,6 +94,10 @@ std::vector<TensorData> run_reference(const Graph& graph, const TensorData& inpu
         kernels::conv2d_ref(op.conv(), d);
         break;
       }
+      case OpType::conv2d_maxpool:
+        kernels::conv2d_maxpool_ref(op.conv_pool(), {operand(op, 0).bytes.data(), op.weights.data(),
+                                                     op.rq.view(), out.bytes.data()});
+        break;
       case OpType::maxpool:
         kernels::maxpool_ref(op.pool(), operand(op, 0).bytes.data(), out.bytes.data());
         break;

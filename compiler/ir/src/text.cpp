@@ -52,6 +52,18 @@ std::string params_text(const Op& op) {
       if (p.out_type != kernels::DType::i32) s += fmt::format(" {}", requant_text(op.rq));
       return s;
     }
+    case OpType::conv2d_maxpool: {
+      const auto& p = op.conv_pool();
+      const auto& c = p.conv;
+      const auto& q = p.pool;
+      return fmt::format(
+          "k={}x{} s={}x{} pad={},{},{},{} copies={} pool k={}x{} s={}x{} pad={},{},{},{} {}->{} "
+          "weights={} {}",
+          c.k_h, c.k_w, c.stride_h, c.stride_w, c.pad_top, c.pad_left, c.pad_bottom, c.pad_right,
+          p.copies, q.k_h, q.k_w, q.stride_h, q.stride_w, q.pad_top, q.pad_left, q.pad_bottom,
+          q.pad_right, dtype_name(c.in_type), dtype_name(c.out_type), array_text(op.weights),
+          requant_text(op.rq));
+    }
     case OpType::maxpool:
     case OpType::avgpool: {
       const auto& p = op.pool();

@@ -34,6 +34,7 @@
 
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
@@ -44,7 +45,7 @@
 namespace wren::runtime {
 
 using KernelParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
-                                  kernels::LinearParams>;
+                                  kernels::LinearParams, kernels::Conv2dMaxpoolParams>;
 
 using plan::buffer_kind_name;
 using plan::BufferKind;
@@ -104,6 +105,7 @@ struct BoundTensor {
   kernels::DType dtype = kernels::DType::u8;
   double scale = 0;
   std::vector<double> channel_scales;  // per channel (c entries), or empty: `scale` for all
+  int copies = 1;                      // stored channels per logical channel (they sum)
   uint32_t offset = 0;                 // in L2
   uint32_t bytes = 0;
 

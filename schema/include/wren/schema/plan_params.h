@@ -4,6 +4,7 @@
 
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 #include "wren/schema/plan_generated.h"
@@ -60,6 +61,15 @@ inline kernels::LinearParams to_kernel(const fb::LinearParams& f) {
   return p;
 }
 
+// Missing sub-tables read as default (invalid) params: validation names them.
+inline kernels::Conv2dMaxpoolParams to_kernel(const fb::Conv2dMaxpoolParams& f) {
+  kernels::Conv2dMaxpoolParams p;
+  if (f.conv() != nullptr) p.conv = to_kernel(*f.conv());
+  if (f.pool() != nullptr) p.pool = to_kernel(*f.pool());
+  p.copies = f.copies();
+  return p;
+}
+
 inline fb::Conv2dParamsT to_fb(const kernels::Conv2dParams& p) {
   fb::Conv2dParamsT f;
   f.in_h = p.in_h, f.in_w = p.in_w, f.in_c = p.in_c, f.out_h = p.out_h, f.out_w = p.out_w;
@@ -99,6 +109,14 @@ inline fb::LinearParamsT to_fb(const kernels::LinearParams& p) {
   fb::LinearParamsT f;
   f.in_features = p.in_features, f.out_features = p.out_features;
   f.in_type = to_fb(p.in_type), f.out_type = to_fb(p.out_type);
+  return f;
+}
+
+inline fb::Conv2dMaxpoolParamsT to_fb(const kernels::Conv2dMaxpoolParams& p) {
+  fb::Conv2dMaxpoolParamsT f;
+  f.conv = std::make_unique<fb::Conv2dParamsT>(to_fb(p.conv));
+  f.pool = std::make_unique<fb::Pool2dParamsT>(to_fb(p.pool));
+  f.copies = p.copies;
   return f;
 }
 

@@ -17,6 +17,7 @@
 #include "wren/backend/target.h"
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
@@ -34,6 +35,10 @@ double transfer_cycles(const DmaCost& cost, const Transfer& t);
 double conv2d_cycles(const Target& target, kernels::KernelId kernel, const kernels::Conv2dParams& p,
                      bool with_acc_in);
 double pool_cycles(const Target& target, const kernels::Pool2dParams& p);
+// The fused kernel as its parts on the same cores: the channel-split im2col
+// convolution over the tile's conv map, one more requant per extra copy, and
+// the pooling of its copies (each value maxed into its windows).
+double conv2d_maxpool_cycles(const Target& target, const kernels::Conv2dMaxpoolParams& p);
 double add_cycles(const Target& target, const kernels::AddParams& p);
 double linear_cycles(const Target& target, const kernels::LinearParams& p);
 

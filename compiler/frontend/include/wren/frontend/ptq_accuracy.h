@@ -68,6 +68,13 @@ struct AccuracyReport {
   std::vector<LayerSqnr> layers;
 };
 
+// The float layer a quantized layer is compared with: a fused layer
+// ("Conv_0+MaxPool_1") produces its last part's output.
+inline std::string compared_layer(const std::string& name) {
+  const std::size_t plus = name.rfind('+');
+  return plus == std::string::npos ? name : name.substr(plus + 1);
+}
+
 // Accumulates image by image.
 class AccuracyMeter {
  public:
@@ -75,12 +82,15 @@ class AccuracyMeter {
   void add_heads(const HeadValues& reference, const HeadValues& quantized);
   // `reference` and `quantized` hold the same layer in HWC order;
   // quantized = integer * scale, `scales` holding one scale for the layer or
-  // one per channel (element i is channel i % scales.size()).
+  // one per stored channel (element i is channel i % scales.size()); with
+  // `copies` > 1 each reference channel is the sum of that many stored ones.
   void add_layer(const std::string& name, std::span<const float> reference,
-                 const ir::TensorData& quantized, std::span<const double> scales);
+                 const ir::TensorData& quantized, std::span<const double> scales,
+                 int copies = 1);
   // The same with the layer's integers as the plan runtime returns them.
   void add_layer(const std::string& name, std::span<const float> reference,
-                 std::span<const int32_t> quantized, std::span<const double> scales);
+                 std::span<const int32_t> quantized, std::span<const double> scales,
+                 int copies = 1);
   AccuracyReport report() const;
 
  private:

@@ -73,6 +73,11 @@ struct QuantizeOptions {
   // conv of PULP-Dronet v2: its narrowest channels span a tenth of the
   // widest), folded into the reading convs' weights.
   bool channel_scales = true;
+  // Such a conv output that a max pool alone reads (the first conv) is kept
+  // as 2 int8 copies per channel, 9 bits, with conv, copies and pool fused
+  // (the 100x100 map is never stored); 1 turns it off. Costs the reading
+  // convs twice their MACs on that input.
+  int pooled_copies = 2;
   ProgressFn progress;  // optional
 };
 

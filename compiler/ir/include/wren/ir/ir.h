@@ -13,6 +13,7 @@
 
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 #include "wren/kernels/requant.h"
@@ -43,17 +44,22 @@ struct Tensor {
   // own steps (folded into the weights of the convs that read it). Empty
   // when `scale` holds for every channel.
   std::vector<double> channel_scales = {};
+  // Each logical channel stored as `copies` consecutive int8 channels whose
+  // sum is the value in steps of the copies' scale (channels c*copies ..
+  // c*copies + copies - 1; shape.c counts them all): more than 8 bits for
+  // kernels that read int8, at the cost of wider reads.
+  int copies = 1;
 
   double scale_of(int channel) const {
     return channel_scales.empty() ? scale : channel_scales.at(static_cast<std::size_t>(channel));
   }
 };
 
-enum class OpType { conv2d, maxpool, avgpool, add, linear };
+enum class OpType { conv2d, maxpool, avgpool, add, linear, conv2d_maxpool };
 const char* op_type_name(OpType t);
 
 using OpParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
-                              kernels::LinearParams>;
+                              kernels::LinearParams, kernels::Conv2dMaxpoolParams>;
 
 struct Op {
   std::string name;  // layer name, as in golden files and reports
@@ -61,15 +67,18 @@ struct Op {
   std::vector<int> inputs;  // tensor ids (add: two)
   int output = -1;          // tensor id
   OpParams params;
-  std::vector<int8_t> weights;            // conv: OHWI; linear: [out][in]
+  std::vector<int8_t> weights;            // conv, conv2d_maxpool: OHWI; linear: [out][in]
   std::vector<int32_t> bias;              // linear only, optional
-  kernels::Requant rq;                    // conv, avgpool, linear with 8-bit output
+  kernels::Requant rq;  // conv, conv2d_maxpool (per copy), avgpool, linear with 8-bit output
   std::vector<std::string> source_nodes;  // ONNX nodes fused into this op
 
   const kernels::Conv2dParams& conv() const { return std::get<kernels::Conv2dParams>(params); }
   const kernels::Pool2dParams& pool() const { return std::get<kernels::Pool2dParams>(params); }
   const kernels::AddParams& add() const { return std::get<kernels::AddParams>(params); }
   const kernels::LinearParams& linear() const { return std::get<kernels::LinearParams>(params); }
+  const kernels::Conv2dMaxpoolParams& conv_pool() const {
+    return std::get<kernels::Conv2dMaxpoolParams>(params);
+  }
   long long macs() const;
 };
 
