@@ -22,3 +22,8 @@ add_test(NAME quantize_cli_accuracy
          COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DDATA=${WREN_QUANTIZE_DATA}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_accuracy
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_cli.cmake)
+# Issue 7's goal on the whole held-out set, through the CLI and the runtime.
+add_test(NAME quantize_cli_issue_goal
+         COMMAND ${CMAKE_COMMAND} -DWREN=$<TARGET_FILE:wren> -DDATA=${WREN_QUANTIZE_DATA}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_goal
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/goal_cli.cmake)

@@ -2,12 +2,8 @@
 // flights' camera frames cropped to 200x200; never the calibration images):
 // steering RMSE <= 0.02, collision MAE <= 0.02 against the float model (OpenCV
 // DNN), CNN class (eta = 0.1) identical on >= 99 % of the images. Every 6th
-// flight frame keeps the test short; `wren accuracy` measures the full set.
-// The class-agreement goal is not met yet (97.99 % here, 98.32 % on the full
-// set, issue 7 stays open; the flips are images within ~0.01 of ±eta, moved
-// by the 8-bit activation noise, see README): the first test guards the agreement reached so
-// far against regressions, the disabled one states the goal and is run with
-// --gtest_also_run_disabled_tests.
+// flight frame keeps the test short (on the reference graph); the CLI test
+// quantize_cli_issue_goal measures the whole set with the compiled plan.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,9 +27,8 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
   EXPECT_GT(r.images, 140);
   EXPECT_LE(r.steering_rmse, 0.02);
   EXPECT_LE(r.collision_mae, 0.02);
-  EXPECT_GE(r.decision_agreement,
-            0.98);  // regression floor (0.9866 on these 149); the goal is below
-  ASSERT_EQ(r.layers.size(), 15u);
+  EXPECT_GE(r.decision_agreement, 0.99);  // 149 of 149 agree
+  ASSERT_EQ(r.layers.size(), 14u);
   for (const auto& l : r.layers) {
     // 8-bit activations: anything under ~15 dB means a broken layer.
     EXPECT_GT(l.sqnr_db, 15.0) << l.name;
@@ -41,14 +36,6 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
   std::printf(
       "held-out %d images: steering MAE %.5f RMSE %.5f, collision MAE %.5f, agreement %.4f\n",
       r.images, r.steering_mae, r.steering_rmse, r.collision_mae, r.decision_agreement);
-}
-
-TEST(Accuracy, DISABLED_HeldOutClassAgreementMeetsTheIssueGoal) {
-  AccuracyOptions o;
-  o.per_layer = false;
-  const AccuracyReport r = measure_accuracy(test::quantized_dronet().graph, test::float_model(),
-                                            test::held_out_images(6), o);
-  EXPECT_GE(r.decision_agreement, 0.99);
 }
 
 TEST(AccuracyMeter, SweepCountsFlipsAtEachEta) {

@@ -129,10 +129,11 @@ TEST(QuantizedPlan, CarriesEveryActivationsChannelScales) {
       if (src.name != t.name) continue;
       EXPECT_EQ(t.channel_scales, src.channel_scales) << t.name;
       EXPECT_EQ(t.scale, src.scale) << t.name;
+      EXPECT_EQ(t.copies, src.copies) << t.name;
       per_channel += !t.channel_scales.empty();
     }
   }
-  EXPECT_GE(per_channel, 3) << "the first conv, its max pool and the FC output";
+  EXPECT_GE(per_channel, 2) << "the first conv + max pool and the FC output";
 }
 
 }  // namespace

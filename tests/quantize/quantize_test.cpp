@@ -22,22 +22,50 @@ using kernels::DType;
 TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
   const ir::Graph& g = test::quantized_dronet().graph;
   EXPECT_EQ(g.dialect, ir::Dialect::float_ptq);
-  ASSERT_EQ(g.ops.size(), 15u);
+  ASSERT_EQ(g.ops.size(), 14u) << "the first conv and its max pool are one layer";
   int convs = 0;
+  // Symmetric: -128 never used; each channel reaches about +-127 (scale
+  // from its own max; error feedback may move the peak weight by a step
+  // or two), except channels BatchNormalization switched off (all 0).
+  // `step` is the requant's channel stride (2 with copies).
+  const auto check_weights = [](const ir::Op& op, int out_c, int step) {
+    const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(out_c);
+    int live = 0;
+    for (int c = 0; c < out_c; ++c) {
+      int peak = 0;
+      for (std::size_t k = 0; k < per_oc; ++k) {
+        const int w = op.weights[static_cast<std::size_t>(c) * per_oc + k];
+        EXPECT_GE(w, -127);
+        peak = std::max(peak, std::abs(w));
+      }
+      // Bias-dominated channels (bias at the int32 limit) trade weight bits for bias range.
+      const auto q = static_cast<std::size_t>(c * step);
+      const int64_t rounding = op.rq.shift > 0 ? int64_t{1} << (op.rq.shift - 1) : 0;
+      const int64_t bias = (op.rq.add[q] - rounding) / op.rq.mul[q];
+      EXPECT_TRUE(peak >= 124 || peak == 0 || std::llabs(bias) > (int64_t{1} << 30))
+          << "channel " << c << " peaks at " << peak << " with bias " << bias;
+      live += peak >= 124;
+    }
+    EXPECT_GE(live, out_c / 2);  // resblock 3 has ~30 % channels switched off by BN
+  };
   for (const ir::Op& op : g.ops) {
     SCOPED_TRACE(op.name);
     const ir::Tensor& out = g.tensor(op.output);
     if (op.type == ir::OpType::linear) {
       ASSERT_EQ(out.channel_scales.size(), 2u) << "the FC output is scaled per row";
       for (double s : out.channel_scales) EXPECT_GT(s, 0.0);
-    } else if (op.name == "Conv_0" || op.name == "MaxPool_1") {
-      // Only convs read the first conv's (pooled) output: one scale per
-      // channel, none finer than 1/16 of the widest.
-      ASSERT_EQ(out.channel_scales.size(), 32u);
+    } else if (op.type == ir::OpType::conv2d_maxpool) {
+      // Only convs read the first conv's pooled output: one scale per
+      // channel, none finer than 1/16 of the widest, each channel as two
+      // copies of half its step.
+      EXPECT_EQ(op.name, "Conv_0+MaxPool_1");
+      ASSERT_EQ(out.copies, 2);
+      ASSERT_EQ(out.channel_scales.size(), 64u);
       const double widest = *std::max_element(out.channel_scales.begin(), out.channel_scales.end());
-      for (double s : out.channel_scales) {
-        EXPECT_GE(s, widest / 16.0 * (1 - 1e-12));
-        EXPECT_LE(s, widest);
+      for (std::size_t c = 0; c < 64; c += 2) {
+        EXPECT_EQ(out.channel_scales[c], out.channel_scales[c + 1]) << "copies of channel " << c;
+        EXPECT_GE(out.channel_scales[c], widest / 16.0 * (1 - 1e-12));
+        EXPECT_LE(out.channel_scales[c], widest);
       }
       EXPECT_LT(*std::min_element(out.channel_scales.begin(), out.channel_scales.end()),
                 widest / 4.0)
@@ -59,27 +87,23 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
         }
         EXPECT_EQ(op.weights.size(),
                   static_cast<std::size_t>(p.out_c * p.k_h * p.k_w * p.in_c_per_group()));
-        // Symmetric: -128 never used; each channel reaches about +-127 (scale
-        // from its own max; error feedback may move the peak weight by a step
-        // or two), except channels BatchNormalization switched off (all 0).
-        const std::size_t per_oc = op.weights.size() / static_cast<std::size_t>(p.out_c);
-        int live = 0;
-        for (int c = 0; c < p.out_c; ++c) {
-          int peak = 0;
-          for (std::size_t k = 0; k < per_oc; ++k) {
-            const int w = op.weights[static_cast<std::size_t>(c) * per_oc + k];
-            EXPECT_GE(w, -127);
-            peak = std::max(peak, std::abs(w));
-          }
-          // Bias-dominated channels (bias at the int32 limit) trade weight bits for bias range.
-          const int64_t rounding = op.rq.shift > 0 ? int64_t{1} << (op.rq.shift - 1) : 0;
-          const int64_t bias = (op.rq.add[static_cast<std::size_t>(c)] - rounding) /
-                               op.rq.mul[static_cast<std::size_t>(c)];
-          EXPECT_TRUE(peak >= 124 || peak == 0 || std::llabs(bias) > (int64_t{1} << 30))
-              << "channel " << c << " peaks at " << peak << " with bias " << bias;
-          live += peak >= 124;
+        check_weights(op, p.out_c, 1);
+        break;
+      }
+      case ir::OpType::conv2d_maxpool: {
+        ++convs;
+        const auto& p = op.conv_pool();
+        EXPECT_EQ(kernels::validate_conv2d_maxpool(p), "");
+        EXPECT_EQ(kernels::validate_requant(op.rq, p.out_channels()), "");
+        ASSERT_EQ(op.rq.mul.size(), 64u) << "per copy";
+        for (std::size_t c = 0; c < 64; c += 2) {
+          // Copy 1 is copy 0 plus half a fine step before the final halving.
+          EXPECT_EQ(op.rq.mul[c], op.rq.mul[c + 1]);
+          EXPECT_EQ(op.rq.add[c + 1] - op.rq.add[c], int64_t{1} << (op.rq.shift - 1));
         }
-        EXPECT_GE(live, p.out_c / 2);  // resblock 3 has ~30 % channels switched off by BN
+        EXPECT_EQ(op.weights.size(), static_cast<std::size_t>(p.conv.out_c * p.conv.k_h *
+                                                              p.conv.k_w * p.conv.in_c));
+        check_weights(op, p.conv.out_c, p.copies);
         break;
       }
       case ir::OpType::add:
@@ -115,16 +139,12 @@ TEST(Quantize, SignedFirstLayerUnsignedAfterClip) {
   EXPECT_EQ(g.tensor(g.input).dtype, DType::u8);
   EXPECT_DOUBLE_EQ(g.tensor(g.input).scale, 1.0 / 255.0);
   const ir::Op& first = g.ops[0];
-  ASSERT_EQ(first.type, ir::OpType::conv2d);
-  EXPECT_EQ(first.conv().out_type, DType::i8);
+  ASSERT_EQ(first.type, ir::OpType::conv2d_maxpool);
+  EXPECT_EQ(first.conv_pool().conv.out_type, DType::i8);
+  EXPECT_EQ(first.conv_pool().pool.in_type, DType::i8);
   EXPECT_EQ(first.rq.lo, -128);
   EXPECT_EQ(first.rq.hi, 127);
-  ASSERT_EQ(g.ops[1].type, ir::OpType::maxpool);
-  EXPECT_EQ(g.ops[1].pool().in_type, DType::i8);
-  EXPECT_EQ(g.tensor(g.ops[1].output).channel_scales, g.tensor(first.output).channel_scales)
-      << "max pool keeps its input's scales";
-  EXPECT_EQ(g.tensor(g.ops[1].output).scale, g.tensor(first.output).scale);
-  for (std::size_t i = 2; i < g.ops.size(); ++i) {
+  for (std::size_t i = 1; i < g.ops.size(); ++i) {
     const ir::Op& op = g.ops[i];
     if (op.type == ir::OpType::conv2d) {
       EXPECT_EQ(op.conv().out_type, DType::u8) << op.name;
@@ -132,8 +152,17 @@ TEST(Quantize, SignedFirstLayerUnsignedAfterClip) {
       EXPECT_EQ(op.rq.hi, 255) << op.name;
     }
   }
-  // The residual blocks' first convs read the signed pooled map.
-  EXPECT_EQ(g.ops[2].conv().in_type, DType::i8);
+  // The first residual block's convs read the signed pooled map, each weight
+  // repeated over the two copies of its input channel.
+  for (const std::string name : {"Conv_2", "Conv_8"}) {
+    const auto op = std::find_if(g.ops.begin(), g.ops.end(),
+                                 [&](const ir::Op& o) { return o.name == name; });
+    ASSERT_NE(op, g.ops.end()) << name;
+    EXPECT_EQ(op->conv().in_type, DType::i8) << name;
+    ASSERT_EQ(op->conv().in_c, 64) << name;
+    for (std::size_t k = 0; k < op->weights.size(); k += 2)
+      ASSERT_EQ(op->weights[k], op->weights[k + 1]) << name << " weight " << k;
+  }
 }
 
 TEST(Quantize, ReferenceExecutionIsDeterministic) {
