@@ -1,6 +1,7 @@
 // Random small integer networks built directly as ir::Graph values: stacks
 // of convolutions (any kernel, stride, padding, groups, depthwise), max and
-// average pooling, residual adds and a final linear layer, u8 and i8
+// average pooling, fused conv + copies + max pool, residual adds and a final
+// linear layer, u8 and i8
 // activations, with requantizations that keep outputs spread over the range.
 #pragma once
 
@@ -28,18 +29,35 @@ class RandomNetBuilder {
     g.input = current_;
     const int layers = uniform(2, 5);
     for (int i = 0; i < layers; ++i) {
-      const int kind = uniform(0, 9);
+      const int kind = uniform(0, 10);
       if (kind <= 4) {
         conv(g, false);
       } else if (kind == 5) {
         maxpool(g);
       } else if (kind == 6) {
         avgpool(g);
+      } else if (kind == 7) {
+        conv_maxpool(g);
       } else {
         residual(g);
       }
     }
     if (coin()) linear(g);
+    g.outputs = {current_};
+    return g;
+  }
+
+  // A first layer as in PULP-Dronet, larger than build()'s: fused conv +
+  // copies + max pool on up to 48x48 pixels, then a conv reading the copies.
+  ir::Graph build_first_layer() {
+    ir::Graph g;
+    g.name = "random_first_layer";
+    g.dialect = ir::Dialect::quantlab;
+    const ir::Shape in{uniform(12, 48), uniform(12, 48), uniform(1, 4)};
+    current_ = g.add_tensor({"input", in, random_8bit(), 0});
+    g.input = current_;
+    conv_maxpool(g);
+    conv(g, false);
     g.outputs = {current_};
     return g;
   }
@@ -141,6 +159,34 @@ class RandomNetBuilder {
     op.inputs = {current_};
     op.params = p;
     current_ = add_op(g, std::move(op), {p.out_h, p.out_w, p.c}, p.out_type);
+  }
+
+  void conv_maxpool(ir::Graph& g) {
+    const ir::Tensor& in = cur(g);
+    kernels::Conv2dMaxpoolParams p;
+    kernels::Conv2dParams& c = p.conv;
+    c.in_h = in.shape.h, c.in_w = in.shape.w, c.in_c = in.shape.c, c.in_type = in.dtype;
+    c.k_h = std::min(uniform(1, 5), c.in_h), c.k_w = std::min(uniform(1, 5), c.in_w);
+    c.stride_h = uniform(1, 2), c.stride_w = uniform(1, 2);
+    c.pad_top = uniform(0, c.k_h / 2), c.pad_bottom = uniform(0, c.k_h / 2);
+    c.pad_left = uniform(0, c.k_w / 2), c.pad_right = uniform(0, c.k_w / 2);
+    c.out_h = (c.in_h + c.pad_top + c.pad_bottom - c.k_h) / c.stride_h + 1;
+    c.out_w = (c.in_w + c.pad_left + c.pad_right - c.k_w) / c.stride_w + 1;
+    if (c.out_h < 2 || c.out_w < 2) return conv_instead(g);
+    c.out_c = uniform(1, 16);
+    c.out_type = random_8bit();
+    p.copies = uniform(1, 4);
+    const ir::Tensor map{"", {c.out_h, c.out_w, p.out_channels()}, c.out_type};
+    const bool three = coin();
+    p.pool = pool_params(map, three ? 3 : 2, three ? uniform(1, 2) : 2, three ? 1 : 0);
+    ir::Op op;
+    op.name = "convpool" + std::to_string(g.ops.size());
+    op.type = ir::OpType::conv2d_maxpool;
+    op.inputs = {current_};
+    op.params = p;
+    op.weights = weights(static_cast<std::size_t>(c.out_c) * c.k_h * c.k_w * c.in_c);
+    op.rq = requant(p.out_channels(), int64_t{c.k_h} * c.k_w * c.in_c, c.out_type);
+    current_ = add_op(g, std::move(op), {p.pool.out_h, p.pool.out_w, p.out_channels()}, c.out_type);
   }
 
   void avgpool(ir::Graph& g) {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "plan_validator.h"
 #include "shared_graph.h"
 #include "wren/backend/compile.h"
 #include "wren/backend/target.h"
@@ -116,6 +117,36 @@ TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
   EXPECT_EQ(plan.steering_index, g.heads.steering_index);
   EXPECT_EQ(plan.collision_index, g.heads.collision_index);
   EXPECT_EQ(plan.collision_sigmoid, g.heads.collision_sigmoid);
+}
+
+TEST(QuantizedPlan, PassesTheIndependentValidatorAtSeveralBudgets) {
+  // The fused first layer's tiles read the pool's halo of the conv's halo.
+  for (uint32_t budget : {36700u, 20000u, 14000u}) {
+    backend::Target t = backend::load_default_target();
+    backend::set_l1_budget(t, budget);
+    const LoadedPlan plan = load_plan_bytes(
+        backend::compile_graph(test::quantized_dronet().graph, t).plan_bytes, "budget");
+    std::string problems;
+    for (const auto& p : testing::validate_plan(*plan.plan())) problems += p + "\n";
+    EXPECT_TRUE(problems.empty()) << "budget " << budget << ":\n" << problems;
+    EXPECT_EQ(plan->nodes()->Get(0)->op(), fb::OpType::conv2d_maxpool);
+    EXPECT_GT(plan->nodes()->Get(0)->tiles()->size(), 1u);
+  }
+  // And it sees a fused tile that reads one input row too low or pools the
+  // wrong conv rows.
+  for (int mutation = 0; mutation < 2; ++mutation) {
+    std::unique_ptr<fb::PlanT> p = quantized_plan().unpack();
+    fb::TileT& tile = *p->nodes.at(0)->tiles.at(1);
+    if (mutation == 0) {
+      ++tile.in_row_begin;
+    } else {
+      auto* params = tile.params.AsConv2dMaxpoolParams();
+      ASSERT_NE(params, nullptr);
+      ++params->pool->pad_top;
+    }
+    const LoadedPlan bad = load_plan_bytes(pack_plan(*p), "mutated");
+    EXPECT_FALSE(testing::validate_plan(*bad.plan()).empty()) << "mutation " << mutation;
+  }
 }
 
 TEST(QuantizedPlan, CarriesEveryActivationsChannelScales) {
