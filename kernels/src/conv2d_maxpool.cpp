@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "kernel_common.h"
+#include "pool_window.h"
 #include "wren/kernels/parallel_split.h"
 
 namespace wren::kernels {
@@ -84,6 +85,50 @@ void maxpool_co_typed(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
   }
 }
 
+template <class Out>
+void from_acc_typed(const KernelCtx& ctx, const Conv2dMaxpoolParams& p, const int32_t* acc,
+                    const RequantView& rq, Out* out) {
+  const Pool2dParams& pl = p.pool;
+  const int oc = p.conv.out_c, k = p.copies;
+  const int32_t lo = dtype_min(p.conv.out_type), hi = dtype_max(p.conv.out_type);
+  bool monotonic = true;
+  for (int q = 0; q < (rq.per_channel ? oc * k : 1); ++q) monotonic = monotonic && rq.mul[q] >= 0;
+  const auto store = [&](int64_t a, int q) {
+    return static_cast<Out>(detail::saturate(rq.apply(a, q), lo, hi));
+  };
+  const Range rows = split_range(pl.out_h, ctx.core_id, ctx.num_cores);
+  std::vector<int32_t> m(static_cast<std::size_t>(oc));
+  for (int py = rows.begin; py < rows.end; ++py) {
+    for (int px = 0; px < pl.out_w; ++px) {
+      const auto [y0, y1, x0, x1] = detail::clipped_window(pl, py, px);
+      Out* o = out + (static_cast<std::size_t>(py) * pl.out_w + px) * oc * k;
+      if (monotonic) {
+        // Channels innermost: contiguous in the map, vectorized.
+        std::fill(m.begin(), m.end(), INT32_MIN);
+        for (int y = y0; y < y1; ++y) {
+          for (int x = x0; x < x1; ++x) {
+            const int32_t* a = acc + (static_cast<std::size_t>(y) * p.conv.out_w + x) * oc;
+            for (int c = 0; c < oc; ++c) m[c] = std::max(m[c], a[c]);
+          }
+        }
+        for (int c = 0; c < oc; ++c)
+          for (int j = 0; j < k; ++j) o[c * k + j] = store(m[c], c * k + j);
+        continue;
+      }
+      for (int c = 0; c < oc; ++c) {
+        for (int j = 0; j < k; ++j) {
+          Out m = std::numeric_limits<Out>::lowest();
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x)
+              m = std::max(m, store(acc[(static_cast<std::size_t>(y) * p.conv.out_w + x) * oc + c],
+                                    c * k + j));
+          o[c * k + j] = m;
+        }
+      }
+    }
+  }
+}
+
 template <class Fn>
 void with_types(const Conv2dMaxpoolParams& p, Fn&& fn) {
   detail::with_input_type(p.conv.in_type, [&]<class In>() {
@@ -144,6 +189,15 @@ void conv2d_maxpool_ref(const Conv2dMaxpoolParams& p, const Conv2dMaxpoolData& d
 void conv2d_maxpool_co(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
                        const Conv2dMaxpoolData& d) {
   with_types(p, [&]<class In, class Out>() { maxpool_co_typed<In, Out>(ctx, p, d); });
+}
+
+void conv2d_maxpool_from_acc_ho(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
+                                const int32_t* acc, const RequantView& rq, void* out) {
+  if (p.conv.out_type == DType::i8) {
+    from_acc_typed(ctx, p, acc, rq, static_cast<int8_t*>(out));
+  } else {
+    from_acc_typed(ctx, p, acc, rq, static_cast<uint8_t*>(out));
+  }
 }
 
 std::size_t conv2d_maxpool_scratch_bytes(const Conv2dMaxpoolParams& p) {

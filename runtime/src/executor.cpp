@@ -18,7 +18,8 @@ using kernels::DType;
 using kernels::KernelId;
 
 struct Executor::FastNode {
-  std::optional<host::PackedConv2d> packed;  // dense convolutions
+  std::optional<host::PackedConv2d> packed;  // dense convolutions (conv2d_maxpool: its conv)
+  std::vector<int32_t> acc_map;              // conv2d_maxpool: the conv's raw accumulators
 };
 
 namespace {
@@ -142,7 +143,18 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
           scratch = kernels::conv2d_scratch_bytes(node.kernel, *p);
         }
       } else if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&node.params)) {
-        scratch = kernels::conv2d_maxpool_scratch_bytes(*f);
+        // The SIMD convolution to int32 over the whole map, then requant + pool.
+        kernels::Conv2dParams raw = f->conv;
+        raw.out_type = DType::i32;
+        if (host::host_conv2d_supports(raw)) {
+          const auto* w = reinterpret_cast<const int8_t*>(
+              bound_.weights.data() + node.segment.blob_offset + node.segment.weights_offset);
+          fast_[i].packed = host::pack_conv2d(raw, w, isa_);
+          fast_[i].acc_map.resize(static_cast<std::size_t>(raw.out_h) * raw.out_w * raw.out_c);
+          scratch = host::host_conv2d_scratch_bytes(*fast_[i].packed);
+        } else {
+          scratch = kernels::conv2d_maxpool_scratch_bytes(*f);
+        }
       }
       fast_scratch_per_thread_ = std::max(fast_scratch_per_thread_, align64(scratch));
     }
@@ -334,7 +346,8 @@ void Executor::run_tile(const BoundNode& node, std::size_t, std::size_t ti) {
       team.fork_independent(
           [&](int core) {
             kernels::conv2d_maxpool_co(
-                {core, cores,
+                {core,
+                 cores,
                  {l1 + scratch.offset + static_cast<std::size_t>(core) * scratch.bytes_per_core,
                   scratch.bytes_per_core},
                  isa_},
@@ -450,10 +463,29 @@ void Executor::run_fast() {
       }
       case kernels::OpKind::conv2d_maxpool: {
         const auto& p = std::get<kernels::Conv2dMaxpoolParams>(node.params);
-        const kernels::Conv2dMaxpoolData d{in, weights, rq, out};
-        team.fork_independent(
-            [&](int core) { kernels::conv2d_maxpool_co({core, threads, slice(core), isa_}, p, d); },
-            threads_here);
+        FastNode& fast = fast_[ni];
+        if (fast.packed) {
+          kernels::Conv2dData d;
+          d.in = in, d.out = fast.acc_map.data();
+          team.fork_independent(
+              [&](int core) {
+                host::host_conv2d({core, threads, slice(core), isa_}, *fast.packed, d);
+              },
+              threads_here);
+          team.fork_independent(
+              [&](int core) {
+                kernels::conv2d_maxpool_from_acc_ho({core, threads, {}, isa_}, p,
+                                                    fast.acc_map.data(), rq, out);
+              },
+              threads_here);
+        } else {
+          const kernels::Conv2dMaxpoolData d{in, weights, rq, out};
+          team.fork_independent(
+              [&](int core) {
+                kernels::conv2d_maxpool_co({core, threads, slice(core), isa_}, p, d);
+              },
+              threads_here);
+        }
         break;
       }
       case kernels::OpKind::maxpool: {

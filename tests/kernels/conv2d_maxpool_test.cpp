@@ -174,6 +174,36 @@ TEST(Conv2dMaxpoolCo, MatchesReference) {
   }
 }
 
+TEST(Conv2dMaxpoolFromAcc, MatchesReference) {
+  // Half the cases with every multiplier >= 0 (the max-then-requant path).
+  std::mt19937 rng(9104);
+  int monotonic = 0;
+  for (int i = 0; i < 300; ++i) {
+    FusedCase c = random_case(rng);
+    if (i % 2 == 0) {
+      for (int64_t& m : c.rq.mul) m = m < 0 ? -m : m;
+    }
+    bool all_nonneg = true;
+    for (int64_t m : c.rq.mul) all_nonneg = all_nonneg && m >= 0;
+    monotonic += all_nonneg;
+    std::vector<uint8_t> expected(c.out_elems());
+    conv2d_maxpool_ref(c.p, c.data(expected.data()));
+    Conv2dParams raw = c.p.conv;
+    raw.out_type = DType::i32;
+    std::vector<int32_t> acc(static_cast<std::size_t>(raw.out_h) * raw.out_w * raw.out_c);
+    conv2d_ref(raw, Conv2dData{c.in.data(), c.weights.data(), nullptr, {}, acc.data()});
+    for (int cores = 1; cores <= 8; ++cores) {
+      std::vector<uint8_t> out(c.out_elems(), 0x5A);
+      testing::run_cores(testing::HostThreads::one, cores, 0, [&](const KernelCtx& ctx) {
+        conv2d_maxpool_from_acc_ho(ctx, c.p, acc.data(), c.rq.view(), out.data());
+      });
+      ASSERT_EQ(out, expected) << "case " << i << " cores " << cores << ": " << c.text;
+    }
+  }
+  EXPECT_GE(monotonic, 150);
+  EXPECT_LT(monotonic, 300) << "the requant-then-max path is exercised too";
+}
+
 TEST(Conv2dMaxpoolValidate, NamesWhatDoesNotChain) {
   std::mt19937 rng(9103);
   FusedCase c = random_case(rng);

@@ -60,6 +60,7 @@ struct AccuracyCliOptions {
   std::vector<std::string> calib;
   std::string estimator = "percentile";
   double percentile = 99.99;
+  int pooled_copies = fe::QuantizeOptions{}.pooled_copies;
   ExecCliOptions exec{.mode = "fast"};
   TofFrameCliOptions tof;
   bool flight_tof = false;
@@ -92,6 +93,7 @@ PlanSource load_source(const AccuracyCliOptions& o) {
   for (const auto& c : o.calib) q.calibration.emplace_back(c);
   q.estimator = *estimator;
   q.percentile = o.percentile;
+  q.pooled_copies = o.pooled_copies;
   if (!o.quiet) q.progress = fe::stderr_progress();
   fe::QuantizeResult quantized = fe::quantize_onnx_detailed(model, q);
   backend::CompileResult compiled =
@@ -397,6 +399,10 @@ void add_accuracy_command(CLI::App& app) {
                   "range estimator: minmax | percentile (default) | mse | best (.onnx only)");
   cmd->add_option("--percentile", opts->percentile,
                   "percentile of the percentile estimator (default 99.99)");
+  cmd->add_option("--pooled-copies", opts->pooled_copies,
+                  "int8 copies per channel of the first conv, fused with its max pool: 2 (default) "
+                  "= 9 bits, 1 = plain int8, 4 = 10 bits (float models)")
+      ->check(CLI::IsMember({1, 2, 4, 8}));
   cmd->add_option("--eta", opts->eta, "steering class threshold η (default 0.1)");
   cmd->add_flag("--no-layers", opts->no_layers, "skip the per-layer SQNR");
   cmd->add_flag("--quiet", opts->quiet, "no progress on stderr");

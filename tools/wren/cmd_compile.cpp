@@ -31,6 +31,7 @@ struct CompileOptions {
   uint32_t l1_budget = 0;
   std::string dialect;
   std::vector<std::string> calibration;
+  int pooled_copies = frontend::QuantizeOptions{}.pooled_copies;
   bool memory_map = false;
   bool quiet = false;
 };
@@ -43,6 +44,7 @@ ir::Graph load_graph(const CompileOptions& o) {
     } else {
       for (const auto& c : o.calibration) q.calibration.emplace_back(c);
     }
+    q.pooled_copies = o.pooled_copies;
     if (!o.quiet) q.progress = frontend::stderr_progress();  // "calibrating 12/49"
     return frontend::quantize_onnx(o.model, q);
   }
@@ -112,6 +114,10 @@ void add_compile_command(CLI::App& app) {
   cmd->add_option("--dialect", opts->dialect, "nemo, quantlab or float (default: detected)");
   cmd->add_option("--calib,--calibration", opts->calibration,
                   "calibration images or folders (float models)");
+  cmd->add_option("--pooled-copies", opts->pooled_copies,
+                  "int8 copies per channel of the first conv, fused with its max pool: 2 (default) "
+                  "= 9 bits, 1 = plain int8, 4 = 10 bits (float models)")
+      ->check(CLI::IsMember({1, 2, 4, 8}));
   cmd->add_flag("--memory-map", opts->memory_map, "print the L2 memory map");
   cmd->add_flag("-q,--quiet", opts->quiet, "print nothing on success");
   cmd->callback([opts] { run_compile(*opts); });

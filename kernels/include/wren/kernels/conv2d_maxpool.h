@@ -58,6 +58,14 @@ void conv2d_maxpool_ref(const Conv2dMaxpoolParams& p, const Conv2dMaxpoolData& d
 void conv2d_maxpool_co(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
                        const Conv2dMaxpoolData& d);
 
+// The requant and pooling stages alone, from the conv's raw accumulators
+// acc[conv.out_h][conv.out_w][conv.out_c] (the host's fast mode computes them
+// with its SIMD convolution): the bits of conv2d_maxpool_ref. Split over
+// pooled rows. Where every multiplier is >= 0 the requant is monotonic and
+// runs once per pooled value, after the max.
+void conv2d_maxpool_from_acc_ho(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
+                                const int32_t* acc, const RequantView& rq, void* out);
+
 // Scratch bytes one core needs (the im2col column, 16-bit elements).
 std::size_t conv2d_maxpool_scratch_bytes(const Conv2dMaxpoolParams& p);
 
