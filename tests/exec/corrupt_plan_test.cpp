@@ -213,6 +213,41 @@ TEST(CorruptPlans, ChannelScalesMustMatchTheChannelsAndBePositive) {
   expect_invalid_plan(edited(plan, set_scales(zero)), "is not a positive number");
 }
 
+TEST(CorruptPlans, TensorCopiesMustDivideTheChannels) {
+  const std::vector<uint8_t> plan = small_plan();
+  for (int copies : {0, -1, 1000}) {
+    expect_invalid_plan(edited(plan,
+                               [copies](fb::PlanT& p) {
+                                 p.tensors[static_cast<std::size_t>(p.outputs[0])]->copies = copies;
+                               }),
+                        "copies do not divide");
+  }
+}
+
+TEST(CorruptPlans, FusedConvPoolTilesMustMatchTheirNode) {
+  std::vector<uint8_t> plan;
+  for (uint32_t seed = 1; plan.empty(); ++seed) {
+    // A first layer with copies, tiled.
+    const ir::Graph g = RandomNetBuilder(seed).build_first_layer();
+    if (g.ops[0].type != ir::OpType::conv2d_maxpool || g.ops[0].conv_pool().copies < 2) continue;
+    std::vector<uint8_t> bytes = compile(g, 3000);
+    if (load_plan_bytes(bytes, "p").unpack()->nodes[0]->tiles.size() > 1) plan = std::move(bytes);
+  }
+  ASSERT_FALSE(try_run(plan, ExecMode::emulate).has_value());
+  const auto tile_params = [](auto edit) {
+    return [edit](fb::PlanT& p) { edit(*p.nodes[0]->tiles[1]->params.AsConv2dMaxpoolParams()); };
+  };
+  expect_invalid_plan(edited(plan, tile_params([](fb::Conv2dMaxpoolParamsT& f) { ++f.copies; })),
+                      "conv2d_maxpool pool input");
+  expect_invalid_plan(edited(plan, tile_params([](fb::Conv2dMaxpoolParamsT& f) {
+                               ++f.copies;
+                               f.pool->c = f.conv->out_c * f.copies;
+                             })),
+                      "copies differ from the node's");
+  expect_invalid_plan(
+      edited(plan, tile_params([](fb::Conv2dMaxpoolParamsT& f) { f.pool.reset(); })), "tile 1");
+}
+
 TEST(CorruptPlans, HugeTargetArenaIsRefused) {
   expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }),
                       "l3_bytes");
