@@ -110,14 +110,14 @@ Report make_report(const fb::Plan& plan) {
 std::string format_report_table(const Report& r) {
   std::string s = fmt::format("plan of '{}' for target '{}'\n", r.model, r.target);
   s += fmt::format(
-      "{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
+      "{:<3} {:<18} {:<14} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
       "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6}\n",
       "#", "layer", "op", "kernel", "in", "out", "MACs", "tiles", "tile r×c×o/i", "L1 B", "L2→L1 B",
       "L1→L2 B", "L3→L2 B", "compute", "dma", "l3", "cycles", "bound", "MAC/c");
   int i = 0;
   for (const LayerReport& l : r.layers) {
     s += fmt::format(
-        "{:<3} {:<18} {:<8} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
+        "{:<3} {:<18} {:<14} {:<22} {:<11} {:<11} {:>10} {:>5} {:<14} {:>6} {:>9} {:>9} {:>9} "
         "{:>10} {:>9} {:>9} {:>10} {:<7} {:>6.2f}\n",
         i++, l.name.substr(0, 18), l.op, l.kernel, l.in_shape, l.out_shape, l.macs, l.tiles,
         l.tile_shape, l.l1_bytes, l.dma_l2_to_l1_bytes, l.dma_l1_to_l2_bytes, l.dma_l3_to_l2_bytes,

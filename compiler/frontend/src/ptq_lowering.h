@@ -10,7 +10,11 @@
 //    convs (directly or through a max pool) has one scale per channel
 //    (`channel_scales`, from each channel's own threshold): a narrow channel
 //    keeps its resolution, and the consumer conv folds scale_c / s_ref into
-//    input channel c's weights, s_ref the largest channel scale;
+//    input channel c's weights, s_ref the largest channel scale; when a max
+//    pool alone reads it and pooled_copies k > 1, conv and pool become one
+//    conv2d_maxpool whose output holds k copies per channel, each at scale_c / k
+//    (copy j = floor((u + j) / k) of the value u at that step: they sum to u),
+//    and its readers repeat every weight over the k copies (s_in / k per unit);
 //  - conv weights: int8 symmetric per output channel, s_w[o] = max|w[o]| / 127
 //    of the (folded) weights, raised where the bias would not fit int32;
 //    rounded to nearest or, given the calibration moments, with error feedback;

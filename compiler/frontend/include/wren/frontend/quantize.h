@@ -5,7 +5,8 @@
 // the FC weights), run with Eigen on the calibration images to collect every
 // activation's magnitude histogram, and lowered to an ordinary ir::Graph of
 // dialect float_ptq: int8 per-output-channel conv weights, uint8 activations
-// after Clip / Relu, int8 for the first conv's signed output and its max pool,
+// after Clip / Relu, int8 for the first conv's signed output and its max pool
+// (fused into one conv2d_maxpool layer that keeps 2 copies per channel, 9 bits),
 // multiplier/shift requantization everywhere, residual adds that align the two
 // branches' scales, and an int32 FC output whose dequantization scale is the
 // output tensor's `scale` (steering = raw * scale). Exact layout of the numbers:
