@@ -24,7 +24,8 @@ std::filesystem::path find_data(const std::filesystem::path& relative) {
     if (std::filesystem::exists(candidate, ec)) return candidate.lexically_normal();
     searched += (searched.empty() ? "" : ", ") + root.lexically_normal().string();
   }
-  fail(ErrorCode::io, "reference data '{}' not found in the data search path ({}); set WREN_DATA_DIR",
+  fail(ErrorCode::io,
+       "reference data '{}' not found in the data search path ({}); set WREN_DATA_DIR",
        relative.string(), searched);
 }
 

@@ -280,8 +280,8 @@ void bind_tensor_shapes(const BoundPlan& bp, const BoundNode& node, const Where&
 void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memories& mem,
                   const Where& w) {
   const Extents e = extents(node.params);
-  const bool needs_weights = node.op == OpKind::conv2d || node.op == OpKind::linear ||
-                             node.op == OpKind::conv2d_maxpool;
+  const bool needs_weights =
+      node.op == OpKind::conv2d || node.op == OpKind::linear || node.op == OpKind::conv2d_maxpool;
   const bool needs_requant =
       node.op == OpKind::avgpool || (needs_weights && e.out_type != DType::i32);
   // Requant scalars.
@@ -394,9 +394,8 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
     const auto& nf = get_params<kernels::Conv2dMaxpoolParams>(node.params);
     if (f->copies != nf.copies || f->conv.k_h != nf.conv.k_h || f->conv.k_w != nf.conv.k_w ||
         f->conv.stride_h != nf.conv.stride_h || f->conv.stride_w != nf.conv.stride_w ||
-        f->conv.in_c != nf.conv.in_c || f->pool.k_h != nf.pool.k_h ||
-        f->pool.k_w != nf.pool.k_w || f->pool.stride_h != nf.pool.stride_h ||
-        f->pool.stride_w != nf.pool.stride_w) {
+        f->conv.in_c != nf.conv.in_c || f->pool.k_h != nf.pool.k_h || f->pool.k_w != nf.pool.k_w ||
+        f->pool.stride_h != nf.pool.stride_h || f->pool.stride_w != nf.pool.stride_w) {
       bad(w, "params kernel sizes, strides, input channels or copies differ from the node's");
     }
   }
@@ -434,10 +433,9 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   if (e.weights > 0) need(BufferKind::weights, e.weights, 1);
   if (t.in_ch_last) need(BufferKind::output, elems_bytes(e.out, e.out_type), 4);
   if (partial) need(BufferKind::psum, e.out * 4, 4);
-  const bool rq_used =
-      node.op == OpKind::avgpool || node.op == OpKind::conv2d_maxpool ||
-      ((node.op == OpKind::conv2d || node.op == OpKind::linear) && t.in_ch_last &&
-       e.out_type != DType::i32);
+  const bool rq_used = node.op == OpKind::avgpool || node.op == OpKind::conv2d_maxpool ||
+                       ((node.op == OpKind::conv2d || node.op == OpKind::linear) && t.in_ch_last &&
+                        e.out_type != DType::i32);
   if (rq_used) {
     t.requant_channels = node.requant.channels == 1 ? 1 : out_channels(t.params);
     need(BufferKind::requant, uint64_t(t.requant_channels) * 16, 8);
@@ -445,12 +443,11 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   if (node.op == OpKind::linear && node.segment.bias_bytes > 0)
     need(BufferKind::bias, e.out * 4, 4);
   if (node.op == OpKind::conv2d || node.op == OpKind::conv2d_maxpool) {
-    const std::size_t scratch =
-        node.op == OpKind::conv2d
-            ? kernels::conv2d_scratch_bytes(node.kernel,
-                                            get_params<kernels::Conv2dParams>(t.params))
-            : kernels::conv2d_maxpool_scratch_bytes(
-                  get_params<kernels::Conv2dMaxpoolParams>(t.params));
+    const std::size_t scratch = node.op == OpKind::conv2d
+                                    ? kernels::conv2d_scratch_bytes(
+                                          node.kernel, get_params<kernels::Conv2dParams>(t.params))
+                                    : kernels::conv2d_maxpool_scratch_bytes(
+                                          get_params<kernels::Conv2dMaxpoolParams>(t.params));
     if (scratch > 0) {
       const BoundBuffer& b = need(BufferKind::im2col, 0, 4);
       if (b.bytes_per_core < scratch) {

@@ -528,16 +528,16 @@ class Validator {
               t.conv.out_h, t.pool.pad_top, t.pool.pad_bottom, tile.in_row_begin(), tile.in_rows(),
               t.conv.pad_top, t.conv.pad_bottom, "rows");
         chain(tile.out_col_begin(), tile.out_cols(), pool_w, l.conv.out_w, conv_w, in.w(),
-              t.conv.out_w, t.pool.pad_left, t.pool.pad_right, tile.in_col_begin(),
-              tile.in_cols(), t.conv.pad_left, t.conv.pad_right, "cols");
+              t.conv.out_w, t.pool.pad_left, t.pool.pad_right, tile.in_col_begin(), tile.in_cols(),
+              t.conv.pad_left, t.conv.pad_right, "cols");
         if (t.copies != l.copies || tile.out_chs() % l.copies != 0 ||
             tile.out_ch_begin() % l.copies != 0 || t.conv.out_c * t.copies != tile.out_chs() ||
             t.pool.out_h != tile.out_rows() || t.pool.out_w != tile.out_cols() ||
             t.conv.in_h != tile.in_rows() || t.conv.in_w != tile.in_cols() ||
             t.conv.in_c != l.conv.in_c || tile.in_chs() != l.conv.in_c ||
-            t.conv.k_h != l.conv.k_h || t.conv.k_w != l.conv.k_w ||
-            t.pool.k_h != l.pool.k_h || t.pool.k_w != l.pool.k_w ||
-            t.conv.out_type != l.conv.out_type || t.conv.in_type != l.conv.in_type) {
+            t.conv.k_h != l.conv.k_h || t.conv.k_w != l.conv.k_w || t.pool.k_h != l.pool.k_h ||
+            t.pool.k_w != l.pool.k_w || t.conv.out_type != l.conv.out_type ||
+            t.conv.in_type != l.conv.in_type) {
           problem("{}: conv2d_maxpool tile params disagree with the tile geometry", where);
         }
         const fb::L1Buffer* s = find(tile, fb::BufferKind::im2col);

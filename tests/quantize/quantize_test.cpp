@@ -101,8 +101,8 @@ TEST(Quantize, EveryRequantValidatesAndWeightsAreSymmetricInt8) {
           EXPECT_EQ(op.rq.mul[c], op.rq.mul[c + 1]);
           EXPECT_EQ(op.rq.add[c + 1] - op.rq.add[c], int64_t{1} << (op.rq.shift - 1));
         }
-        EXPECT_EQ(op.weights.size(), static_cast<std::size_t>(p.conv.out_c * p.conv.k_h *
-                                                              p.conv.k_w * p.conv.in_c));
+        EXPECT_EQ(op.weights.size(),
+                  static_cast<std::size_t>(p.conv.out_c * p.conv.k_h * p.conv.k_w * p.conv.in_c));
         check_weights(op, p.conv.out_c, p.copies);
         break;
       }
@@ -155,8 +155,8 @@ TEST(Quantize, SignedFirstLayerUnsignedAfterClip) {
   // The first residual block's convs read the signed pooled map, each weight
   // repeated over the two copies of its input channel.
   for (const std::string name : {"Conv_2", "Conv_8"}) {
-    const auto op = std::find_if(g.ops.begin(), g.ops.end(),
-                                 [&](const ir::Op& o) { return o.name == name; });
+    const auto op =
+        std::find_if(g.ops.begin(), g.ops.end(), [&](const ir::Op& o) { return o.name == name; });
     ASSERT_NE(op, g.ops.end()) << name;
     EXPECT_EQ(op->conv().in_type, DType::i8) << name;
     ASSERT_EQ(op->conv().in_c, 64) << name;

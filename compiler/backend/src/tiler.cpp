@@ -193,8 +193,8 @@ std::vector<Choice> LayerTiler::candidates() {
         for (int r : rows_list())
           for (int c : cols_list(split_cols))
             for (int oc : distinct_tile_sizes(p.conv.out_c, 4))
-              out.push_back({r, c, oc * p.copies, p.conv.in_c, KernelId::conv2d_maxpool_co,
-                             double_buffer});
+              out.push_back(
+                  {r, c, oc * p.copies, p.conv.in_c, KernelId::conv2d_maxpool_co, double_buffer});
         break;
       }
       case ir::OpType::maxpool:
@@ -273,9 +273,9 @@ bool LayerTiler::build(const Choice& ch, bool keep, LayerTiling& result) {
   int max_in_rows = 1, max_in_cols = 1;
   if (is_conv_pool) {
     const auto& [cv, pl, k] = op_.conv_pool();
-    const auto chain = [](Span1 out, int pool_s, int pool_k, int pool_pad, int map_size,
-                          int conv_s, int conv_k, int conv_pad, int in_size,
-                          std::vector<Extent>& map, std::vector<Extent>& in, int& max_in) {
+    const auto chain = [](Span1 out, int pool_s, int pool_k, int pool_pad, int map_size, int conv_s,
+                          int conv_k, int conv_pad, int in_size, std::vector<Extent>& map,
+                          std::vector<Extent>& in, int& max_in) {
       map.push_back(input_extent(out, pool_s, pool_k, pool_pad, map_size));
       if (map.back().size <= 0) return false;
       in.push_back(

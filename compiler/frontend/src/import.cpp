@@ -13,10 +13,10 @@ namespace {
 
 // Operators some pattern of the lowerings can take.
 const std::set<std::string>& known_operators() {
-  static const std::set<std::string> kOps{
-      "Conv",    "MaxPool", "Mul",   "Add",     "Div",       "Floor",  "Cast",
-      "Clip",    "Flatten", "MatMul", "Gemm",   "Gather",    "Sigmoid", "Unsqueeze",
-      "Concat",  "Constant", "Identity", "Dropout"};
+  static const std::set<std::string> kOps{"Conv",     "MaxPool",  "Mul",     "Add",       "Div",
+                                          "Floor",    "Cast",     "Clip",    "Flatten",   "MatMul",
+                                          "Gemm",     "Gather",   "Sigmoid", "Unsqueeze", "Concat",
+                                          "Constant", "Identity", "Dropout"};
   return kOps;
 }
 
@@ -32,7 +32,8 @@ ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& o
                       const ir::PassHooks& hooks) {
   const OnnxModel m(model);
   if (options.dialect == ir::Dialect::float_ptq || (!options.dialect && is_float_model(m))) {
-    return quantize_onnx_detailed(model, options.quantize, hooks).graph;  // post-training quantization
+    return quantize_onnx_detailed(model, options.quantize, hooks)
+        .graph;  // post-training quantization
   }
   const ir::Dialect dialect = options.dialect ? *options.dialect : detect_dialect(m);
   if (dialect == ir::Dialect::float_ptq) {
@@ -93,10 +94,12 @@ CheckReport check_onnx(const std::filesystem::path& model, const ImportOptions& 
     if (!known_operators().count(s.op_type)) {
       s.kind = NodeStatus::Kind::unsupported;
       s.detail = fmt::format("unsupported operator {}", s.op_type);
-      if (report.error.empty()) report.error = fmt::format("{}: node '{}': {}", model.string(), s.node, s.detail);
+      if (report.error.empty())
+        report.error = fmt::format("{}: node '{}': {}", model.string(), s.node, s.detail);
     } else {
-      s.detail = stopped_at.empty() ? "not checked: the model did not lower"
-                                    : fmt::format("not checked: lowering stopped at '{}'", stopped_at);
+      s.detail = stopped_at.empty()
+                     ? "not checked: the model did not lower"
+                     : fmt::format("not checked: lowering stopped at '{}'", stopped_at);
     }
   }
   report.nodes = std::move(status);

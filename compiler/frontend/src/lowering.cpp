@@ -282,8 +282,8 @@ Lowering::Requant Lowering::parse_requant(int anchor, const std::string& acc_val
       }
       // |bound| <= 2^53 also rejects inf and NaN before the casts below (UB for them).
       constexpr double kMaxExactBound = 9007199254740992.0;
-      if (!(std::fabs(lo) <= kMaxExactBound) || !(std::fabs(hi) <= kMaxExactBound) || lo != std::floor(lo) ||
-          hi != std::floor(hi) || !(lo <= hi)) {
+      if (!(std::fabs(lo) <= kMaxExactBound) || !(std::fabs(hi) <= kMaxExactBound) ||
+          lo != std::floor(lo) || hi != std::floor(hi) || !(lo <= hi)) {
         fail_at(next, "clip bounds [{}, {}] must be finite integers with min <= max", lo, hi);
       }
       const auto type = clamp_dtype(static_cast<int64_t>(lo), static_cast<int64_t>(hi));

@@ -194,8 +194,7 @@ class PtqLowering {
       // is floored at 2^-24 of the layer's (their weights become 0), and raised
       // until the bias fits int32.
       double s = std::max(m, std::ldexp(layer_max, -24)) / 127.0;
-      s = std::max(s,
-                   std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_acc_in * 2147483647.0));
+      s = std::max(s, std::fabs(op.bias[static_cast<std::size_t>(c)]) / (s_acc_in * 2147483647.0));
       s_w[static_cast<std::size_t>(c)] = s > 0.0 ? s : 1.0;
       switched_off[static_cast<std::size_t>(c)] = m < std::ldexp(layer_max, -24);
     }
@@ -298,8 +297,7 @@ class PtqLowering {
     o.type = ir::OpType::conv2d_maxpool;
     o.params = fused;
     o.name += "+" + pool.name;
-    o.source_nodes.insert(o.source_nodes.end(), pool.source_nodes.begin(),
-                          pool.source_nodes.end());
+    o.source_nodes.insert(o.source_nodes.end(), pool.source_nodes.begin(), pool.source_nodes.end());
     ir::Tensor& t = g_.tensors.at(static_cast<std::size_t>(o.output));
     const FloatTensor& pooled = f_.tensor(pool.output);
     t.name = pooled.name;
@@ -347,8 +345,8 @@ class PtqLowering {
     const FloatTensor& t = f_.tensor(op.output);
     ir::Shape shape = t.shape;
     shape.c = in.shape.c;
-    o.output = g_.add_tensor(
-        ir::Tensor{t.name, shape, in.dtype, in.scale, in.channel_scales, in.copies});
+    o.output =
+        g_.add_tensor(ir::Tensor{t.name, shape, in.dtype, in.scale, in.channel_scales, in.copies});
     ids_[op.output] = o.output;
     g_.ops.push_back(std::move(o));
   }

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "wren/frontend/quantize.h"
 #include "wren/ir/ir.h"
 #include "wren/ir/pass.h"
-#include "wren/frontend/quantize.h"
 
 namespace wren::frontend {
 

@@ -85,8 +85,7 @@ class AccuracyMeter {
   // one per stored channel (element i is channel i % scales.size()); with
   // `copies` > 1 each reference channel is the sum of that many stored ones.
   void add_layer(const std::string& name, std::span<const float> reference,
-                 const ir::TensorData& quantized, std::span<const double> scales,
-                 int copies = 1);
+                 const ir::TensorData& quantized, std::span<const double> scales, int copies = 1);
   // The same with the layer's integers as the plan runtime returns them.
   void add_layer(const std::string& name, std::span<const float> reference,
                  std::span<const int32_t> quantized, std::span<const double> scales,

@@ -67,8 +67,8 @@ struct Op {
   std::vector<int> inputs;  // tensor ids (add: two)
   int output = -1;          // tensor id
   OpParams params;
-  std::vector<int8_t> weights;            // conv, conv2d_maxpool: OHWI; linear: [out][in]
-  std::vector<int32_t> bias;              // linear only, optional
+  std::vector<int8_t> weights;  // conv, conv2d_maxpool: OHWI; linear: [out][in]
+  std::vector<int32_t> bias;    // linear only, optional
   kernels::Requant rq;  // conv, conv2d_maxpool (per copy), avgpool, linear with 8-bit output
   std::vector<std::string> source_nodes;  // ONNX nodes fused into this op
 
