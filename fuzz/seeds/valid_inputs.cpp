@@ -54,6 +54,12 @@ std::vector<SeedFile> plan_seeds() {
     out.push_back(
         {fmt::format("random_{}.wplan", seed), backend::compile_graph(g, target).plan_bytes});
   }
+  // A fused conv + copies + max pool split into tiles.
+  backend::Target small = target;
+  backend::set_l1_budget(small, 3000);
+  out.push_back({"first_layer.wplan",
+                 backend::compile_graph(exec_test::RandomNetBuilder(4).build_first_layer(), small)
+                     .plan_bytes});
   return out;
 }
 
