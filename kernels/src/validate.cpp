@@ -6,6 +6,7 @@
 #include "kernel_common.h"
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
+#include "wren/kernels/conv2d_maxpool.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 
@@ -117,6 +118,30 @@ std::string validate_maxpool(const Pool2dParams& p) {
   if (p.out_type != p.in_type) {
     return std::string("maxpool output type ") + dtype_name(p.out_type) +
            " must equal input type " + dtype_name(p.in_type);
+  }
+  return {};
+}
+
+std::string validate_conv2d_maxpool(const Conv2dMaxpoolParams& p) {
+  if (auto e = validate_conv2d(p.conv); !e.empty()) return "conv2d_maxpool: " + e;
+  if (auto e = validate_maxpool(p.pool); !e.empty()) return "conv2d_maxpool: " + e;
+  if (p.conv.groups != 1)
+    return "conv2d_maxpool groups must be 1, got " + std::to_string(p.conv.groups);
+  if (p.conv.out_type != DType::u8 && p.conv.out_type != DType::i8) {
+    return std::string("conv2d_maxpool output type must be u8 or i8, got ") +
+           dtype_name(p.conv.out_type);
+  }
+  if (p.copies < 1 || p.copies > kMaxConv2dMaxpoolCopies) {
+    return "conv2d_maxpool copies " + std::to_string(p.copies) + " outside 1.." +
+           std::to_string(kMaxConv2dMaxpoolCopies);
+  }
+  if (p.pool.in_h != p.conv.out_h || p.pool.in_w != p.conv.out_w || p.pool.c != p.out_channels() ||
+      p.pool.in_type != p.conv.out_type) {
+    return "conv2d_maxpool pool input " + std::to_string(p.pool.in_h) + "x" +
+           std::to_string(p.pool.in_w) + "x" + std::to_string(p.pool.c) + " " +
+           dtype_name(p.pool.in_type) + " must be the conv map " + std::to_string(p.conv.out_h) +
+           "x" + std::to_string(p.conv.out_w) + "x" + std::to_string(p.out_channels()) + " " +
+           dtype_name(p.conv.out_type);
   }
   return {};
 }

@@ -254,6 +254,15 @@ void bind_tensor_shapes(const BoundPlan& bp, const BoundNode& node, const Where&
   check(node.inputs[0], e.in1, e.in1_type, "input");
   if (node.op == OpKind::add) check(node.inputs[1], e.in2, e.in2_type, "second input");
   check(node.output, e.out, e.out_type, "output");
+  // Copies come from a fused layer and survive max pooling only.
+  const BoundTensor& out_t = bp.tensors[static_cast<std::size_t>(node.output)];
+  const int copies = node.op == OpKind::conv2d_maxpool
+                         ? get_params<kernels::Conv2dMaxpoolParams>(node.params).copies
+                     : node.op == OpKind::maxpool
+                         ? bp.tensors[static_cast<std::size_t>(node.inputs[0])].copies
+                         : 1;
+  if (out_t.copies != copies)
+    bad(w, "output tensor '{}' has {} copies, the op gives {}", out_t.name, out_t.copies, copies);
   // Spatial shapes matter to convolution and pooling (flattening is only legal into linear).
   if (const auto* c = std::get_if<kernels::Conv2dParams>(&node.params)) {
     const BoundTensor& in = bp.tensors[static_cast<std::size_t>(node.inputs[0])];

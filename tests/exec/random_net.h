@@ -158,7 +158,9 @@ class RandomNetBuilder {
     op.type = ir::OpType::maxpool;
     op.inputs = {current_};
     op.params = p;
+    const int copies = in.copies;  // `in` dangles once add_op grows the tensors
     current_ = add_op(g, std::move(op), {p.out_h, p.out_w, p.c}, p.out_type);
+    g.tensors[static_cast<std::size_t>(current_)].copies = copies;
   }
 
   void conv_maxpool(ir::Graph& g) {
@@ -187,6 +189,7 @@ class RandomNetBuilder {
     op.weights = weights(static_cast<std::size_t>(c.out_c) * c.k_h * c.k_w * c.in_c);
     op.rq = requant(p.out_channels(), int64_t{c.k_h} * c.k_w * c.in_c, c.out_type);
     current_ = add_op(g, std::move(op), {p.pool.out_h, p.pool.out_w, p.out_channels()}, c.out_type);
+    g.tensors[static_cast<std::size_t>(current_)].copies = p.copies;
   }
 
   void avgpool(ir::Graph& g) {

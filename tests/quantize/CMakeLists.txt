@@ -3,6 +3,7 @@ wren_add_test(wren_quantize_tests
   ranges_test.cpp
   rounding_test.cpp
   channel_scales_test.cpp
+  pooled_copies_test.cpp
   quantize_test.cpp
   accuracy_test.cpp
   image_test.cpp

@@ -161,6 +161,14 @@ void check_graph(const ir::Graph& g) {
       }
     }
     if (!why.empty()) fail(ErrorCode::invalid_model, "layer '{}': {}", op.name, why);
+    // Copies come from a fused layer and survive max pooling only.
+    const int copies = op.type == ir::OpType::conv2d_maxpool ? op.conv_pool().copies
+                       : op.type == ir::OpType::maxpool      ? in.copies
+                                                             : 1;
+    if (out.copies != copies) {
+      fail(ErrorCode::invalid_model, "layer '{}': output tensor '{}' has {} copies, expected {}",
+           op.name, out.name, out.copies, copies);
+    }
   }
   if (g.outputs.empty()) fail(ErrorCode::invalid_model, "graph '{}' has no outputs", g.name);
   for (int id : g.outputs) {

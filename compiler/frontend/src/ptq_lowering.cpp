@@ -222,7 +222,7 @@ class PtqLowering {
     // Per-channel output scales exist only where these are the type's limits.
     const int32_t lo = clamp_bound(op.lo, reference_scale(out), out.dtype, true);
     const int32_t hi = clamp_bound(op.hi, reference_scale(out), out.dtype, false);
-    o.rq = multiplier_requant(o, bias, ratio, lo, hi);
+    o.rq = multiplier_requant(o, bias, ratio, lo, hi, std::countr_zero(unsigned(out_copies)));
     if (in_copies > 1) {
       o.weights = repeat_each(o.weights, in_copies, 1);
       p.in_c *= in_copies;
@@ -242,7 +242,9 @@ class PtqLowering {
     const auto& readers = readers_.at(static_cast<std::size_t>(op.output));
     if (readers.size() != 1 || op.output == f_.output) return nullptr;
     const FloatOp& reader = f_.ops.at(readers.front());
-    return reader.type == FloatOpType::maxpool ? &reader : nullptr;
+    // The network output is decoded without copies.
+    if (reader.type != FloatOpType::maxpool || reader.output == f_.output) return nullptr;
+    return &reader;
   }
 
   // `t` as one channel per logical channel (each copy's scale times copies).
@@ -278,8 +280,7 @@ class PtqLowering {
   // output tensor becomes the pool's, with k copies of each channel.
   void fuse_pool(ir::Op& o, const FloatOp& pool, int k) {
     const int log2k = std::countr_zero(static_cast<unsigned>(k));
-    if (k != (1 << log2k) || k > 64)
-      fail(ErrorCode::invalid_config, "copies must be a power of two up to 64, got {}", k);
+    WREN_ASSERT(k == (1 << log2k) && k <= kernels::kMaxConv2dMaxpoolCopies);
     kernels::Requant rq = o.rq;
     rq.mul = repeat_each(o.rq.mul, k, 1);
     rq.add.clear();
@@ -305,18 +306,21 @@ class PtqLowering {
     t.copies = k;
     t.channel_scales = repeat_each(t.channel_scales, k, 1);
     for (double& s : t.channel_scales) s /= k;
+    ids_.erase(pool.inputs.at(0));  // the conv map exists only inside the fused layer
     ids_[pool.output] = o.output;
     absorbed_.insert(static_cast<std::size_t>(&pool - f_.ops.data()));
   }
 
   // The largest common shift whose multipliers and offsets stay in the
-  // requant contract.
+  // requant contract, also after fuse_pool() adds up to (2^copies_log2 - 1)
+  // * 2^s to the offsets and copies_log2 to the shift.
   kernels::Requant multiplier_requant(const ir::Op& o, const std::vector<int32_t>& bias,
-                                      const std::vector<double>& ratio, int32_t lo,
-                                      int32_t hi) const {
+                                      const std::vector<double>& ratio, int32_t lo, int32_t hi,
+                                      int copies_log2 = 0) const {
     const double r_max = *std::max_element(ratio.begin(), ratio.end());
-    int s = std::min(
-        62, static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / r_max))));
+    int s =
+        std::min(62 - copies_log2,
+                 static_cast<int>(std::floor(std::log2(static_cast<double>(kMulLimit) / r_max))));
     for (; s >= 0; --s) {
       bool fits = true;
       std::vector<int64_t> mul(ratio.size());
@@ -324,7 +328,9 @@ class PtqLowering {
         mul[c] = static_cast<int64_t>(std::nearbyint(std::ldexp(ratio[c], s)));
         const double add =
             static_cast<double>(bias[c]) * static_cast<double>(mul[c]) + std::ldexp(1.0, s);
-        fits = mul[c] <= kMulLimit && std::fabs(add) < static_cast<double>(kAddLimit);
+        const double copies_offset = std::ldexp(1.0, s + copies_log2) - std::ldexp(1.0, s);
+        fits =
+            mul[c] <= kMulLimit && std::fabs(add) + copies_offset < static_cast<double>(kAddLimit);
       }
       if (!fits) continue;
       kernels::Requant rq = kernels::Requant::from_multiplier_shift(bias, mul, s, lo, hi);

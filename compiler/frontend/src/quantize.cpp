@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "wren/base/error.h"
 #include "wren/formats/image.h"
 #include "wren/frontend/ptq_accuracy.h"
+#include "wren/kernels/conv2d_maxpool.h"
 
 namespace wren::frontend {
 
@@ -200,6 +202,11 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
          model.string());
   }
   if (!(options.input_scale > 0.0)) fail(ErrorCode::usage, "input scale must be positive");
+  const unsigned copies = static_cast<unsigned>(std::max(options.pooled_copies, 0));
+  if (!std::has_single_bit(copies) || options.pooled_copies > kernels::kMaxConv2dMaxpoolCopies) {
+    fail(ErrorCode::usage, "pooled copies {}: expected a power of two from 1 to {}",
+         options.pooled_copies, kernels::kMaxConv2dMaxpoolCopies);
+  }
   if (!(options.percentile > 0.0 && options.percentile <= 100.0)) {
     fail(ErrorCode::usage, "percentile {} outside (0, 100]", options.percentile);
   }
@@ -243,7 +250,8 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
       for (const MagnitudeHistogram& h : stats.channel_hist[t])
         calib.channel_thresholds[t].push_back(estimate_threshold(h, e, levels, options.percentile));
     }
-    ir::Graph g = lower_quantized(fg, calib, {options.input_scale, options.pooled_copies});
+    ir::Graph g = lower_quantized(
+        fg, calib, {.input_scale = options.input_scale, .pooled_copies = options.pooled_copies});
     if (options.correct_output_bias)
       correct_output_bias(g, images, stats.reference_raw, options.progress);
     const EstimatorScore s = score(g, e, images, stats.reference, options.progress);

@@ -28,6 +28,8 @@
 
 namespace wren::kernels {
 
+inline constexpr int kMaxConv2dMaxpoolCopies = 64;
+
 struct Conv2dMaxpoolParams {
   Conv2dParams conv;  // out_c: accumulators; out_type: the 8-bit storage type
   Pool2dParams pool;  // over the conv map: in_h x in_w = conv out_h x out_w, c = out_channels()
@@ -53,20 +55,22 @@ std::string validate_conv2d_maxpool(const Conv2dMaxpoolParams& p);
 void conv2d_maxpool_ref(const Conv2dMaxpoolParams& p, const Conv2dMaxpoolData& d);
 
 // Split over accumulator channels (each core owns its channels' copies):
-// one im2col column per conv pixel in the core's scratch, each value maxed
-// into the pooled outputs whose windows hold it. No map buffer at all.
+// the PULP-NN loop of conv2d_im2col_co (two im2col columns in the core's
+// scratch, 4 channel x 2 pixel blocks), whose epilogue requantizes each
+// accumulator into its copies and maxes them into the pooled outputs whose
+// windows hold its pixel. No map buffer at all.
 void conv2d_maxpool_co(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
                        const Conv2dMaxpoolData& d);
 
 // The requant and pooling stages alone, from the conv's raw accumulators
 // acc[conv.out_h][conv.out_w][conv.out_c] (the host's fast mode computes them
 // with its SIMD convolution): the bits of conv2d_maxpool_ref. Split over
-// pooled rows. Where every multiplier is >= 0 the requant is monotonic and
-// runs once per pooled value, after the max.
+// pooled rows. A requant is monotonic, so it runs once per pooled value: on
+// the window's largest accumulator (mul >= 0) or its smallest (mul < 0).
 void conv2d_maxpool_from_acc_ho(const KernelCtx& ctx, const Conv2dMaxpoolParams& p,
                                 const int32_t* acc, const RequantView& rq, void* out);
 
-// Scratch bytes one core needs (the im2col column, 16-bit elements).
+// Scratch bytes one core needs: conv2d_im2col_scratch_bytes(p.conv).
 std::size_t conv2d_maxpool_scratch_bytes(const Conv2dMaxpoolParams& p);
 
 }  // namespace wren::kernels
