@@ -4,19 +4,9 @@
 # bit-exact by contract, report identical numbers.
 #   WREN  the wren executable   DATA  the data root   WORK  a scratch folder
 cmake_minimum_required(VERSION 3.19)  # string(JSON)
-set(model "${DATA}/models/pulp-dronet-v2/pulp_dronet_v2.onnx")
 set(tof "${DATA}/data/flights/O0/state_ToF.csv")
-if(NOT EXISTS "${model}" OR NOT EXISTS "${tof}" OR NOT EXISTS "${DATA}/data/himax-frames")
-  message(FATAL_ERROR "reference data missing under ${DATA} (set WREN_DATA_DIR)")
-endif()
-file(MAKE_DIRECTORY "${WORK}")
-set(plan "${WORK}/dronet_v2.wplan")
-execute_process(COMMAND "${WREN}" compile "${model}" --calib "${DATA}/data/calibration"
-                        -o "${plan}" -q
-                RESULT_VARIABLE code ERROR_VARIABLE err)
-if(NOT code EQUAL 0)
-  message(FATAL_ERROR "wren compile --calib: exit ${code}: ${err}")
-endif()
+set(required_paths "${tof}" "${DATA}/data/himax-frames")
+include("${CMAKE_CURRENT_LIST_DIR}/compile_float_plan.cmake")
 
 function(accuracy_json mode out_var)
   execute_process(COMMAND "${WREN}" accuracy "${plan}" --float "${model}"

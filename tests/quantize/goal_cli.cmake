@@ -4,19 +4,12 @@
 # Steering RMSE and collision MAE <= 0.02, CNN class (eta 0.1) equal on >= 99 %.
 #   WREN  the wren executable   DATA  the data root   WORK  a scratch folder
 cmake_minimum_required(VERSION 3.19)  # string(JSON)
-set(model "${DATA}/models/pulp-dronet-v2/pulp_dronet_v2.onnx")
 file(GLOB flight_images LIST_DIRECTORIES true "${DATA}/data/flights/*/images")
-if(NOT EXISTS "${model}" OR NOT EXISTS "${DATA}/data/himax-frames" OR NOT flight_images)
-  message(FATAL_ERROR "reference data missing under ${DATA} (set WREN_DATA_DIR)")
+if(NOT flight_images)
+  message(FATAL_ERROR "no flight images under ${DATA}/data/flights (set WREN_DATA_DIR)")
 endif()
-file(MAKE_DIRECTORY "${WORK}")
-set(plan "${WORK}/dronet_v2.wplan")
-execute_process(COMMAND "${WREN}" compile "${model}" --calib "${DATA}/data/calibration"
-                        -o "${plan}" -q
-                RESULT_VARIABLE code ERROR_VARIABLE err)
-if(NOT code EQUAL 0)
-  message(FATAL_ERROR "wren compile --calib: exit ${code}: ${err}")
-endif()
+set(required_paths "${DATA}/data/himax-frames")
+include("${CMAKE_CURRENT_LIST_DIR}/compile_float_plan.cmake")
 execute_process(COMMAND "${WREN}" accuracy "${plan}" --float "${model}"
                         --images "${DATA}/data/himax-frames" ${flight_images}
                         --no-layers --format json --quiet
