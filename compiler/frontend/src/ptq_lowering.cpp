@@ -224,7 +224,7 @@ class PtqLowering {
     const int32_t hi = clamp_bound(op.hi, reference_scale(out), out.dtype, false);
     o.rq = multiplier_requant(o, bias, ratio, lo, hi, std::countr_zero(unsigned(out_copies)));
     if (in_copies > 1) {
-      o.weights = repeat_each(o.weights, in_copies, 1);
+      o.weights = repeat_each(o.weights, in_copies);
       p.in_c *= in_copies;
     }
     o.params = p;
@@ -260,15 +260,13 @@ class PtqLowering {
     return v;
   }
 
-  // Each run of `run` elements of `v` repeated `times` times in place:
-  // run 1 duplicates every element (OHWI input channels), a whole filter
-  // duplicates output channels.
+  // Every element of `v` repeated `times` times in place (OHWI input
+  // channels become their copies).
   template <typename T>
-  static std::vector<T> repeat_each(const std::vector<T>& v, int times, std::size_t run) {
+  static std::vector<T> repeat_each(const std::vector<T>& v, int times) {
     std::vector<T> r;
     r.reserve(v.size() * static_cast<std::size_t>(times));
-    for (std::size_t i = 0; i < v.size(); i += run)
-      for (int j = 0; j < times; ++j) r.insert(r.end(), v.begin() + i, v.begin() + i + run);
+    for (const T& x : v) r.insert(r.end(), static_cast<std::size_t>(times), x);
     return r;
   }
 
@@ -282,7 +280,7 @@ class PtqLowering {
     const int log2k = std::countr_zero(static_cast<unsigned>(k));
     WREN_ASSERT(k == (1 << log2k) && k <= kernels::kMaxConv2dMaxpoolCopies);
     kernels::Requant rq = o.rq;
-    rq.mul = repeat_each(o.rq.mul, k, 1);
+    rq.mul = repeat_each(o.rq.mul, k);
     rq.add.clear();
     for (int64_t a : o.rq.add)
       for (int j = 0; j < k; ++j) rq.add.push_back(a + (int64_t{j} << o.rq.shift));
@@ -304,7 +302,7 @@ class PtqLowering {
     t.name = pooled.name;
     t.shape = {pooled.shape.h, pooled.shape.w, pooled.shape.c * k};
     t.copies = k;
-    t.channel_scales = repeat_each(t.channel_scales, k, 1);
+    t.channel_scales = repeat_each(t.channel_scales, k);
     for (double& s : t.channel_scales) s /= k;
     ids_.erase(pool.inputs.at(0));  // the conv map exists only inside the fused layer
     ids_[pool.output] = o.output;
