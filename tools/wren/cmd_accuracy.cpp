@@ -30,10 +30,9 @@
 
 #include "commands.h"
 #include "exec_cli.h"
-#include "wren/backend/compile.h"
-#include "wren/backend/target.h"
 #include "wren/base/atomic_file.h"
 #include "wren/base/error.h"
+#include "wren/compiler/compile.h"
 #include "wren/formats/image.h"
 #include "wren/formats/tof_csv.h"
 #include "wren/frontend/float_reference.h"
@@ -74,7 +73,7 @@ struct AccuracyCliOptions {
 // The plan to measure, and where it came from.
 struct PlanSource {
   LoadedPlan plan;
-  std::optional<fe::QuantizeResult> quantized;  // when PLAN was a float .onnx
+  std::optional<compiler::QuantizationReport> quantized;  // when PLAN was a float .onnx
 };
 
 PlanSource load_source(const AccuracyCliOptions& o) {
@@ -89,16 +88,18 @@ PlanSource load_source(const AccuracyCliOptions& o) {
   const auto estimator = fe::estimator_from_name(o.estimator);
   if (!estimator)
     fail(ErrorCode::usage, "unknown estimator '{}' (minmax, percentile, mse, best)", o.estimator);
-  fe::QuantizeOptions q;
-  for (const auto& c : o.calib) q.calibration.emplace_back(c);
-  q.estimator = *estimator;
-  q.percentile = o.percentile;
-  q.pooled_copies = o.pooled_copies;
-  if (!o.quiet) q.progress = fe::stderr_progress();
-  fe::QuantizeResult quantized = fe::quantize_onnx_detailed(model, q);
-  backend::CompileResult compiled =
-      backend::compile_graph(quantized.graph, backend::load_default_target());
-  return PlanSource{load_plan_bytes(std::move(compiled.plan_bytes), o.model), std::move(quantized)};
+  // What `wren compile MODEL --calib ... --estimator ... --percentile ...` builds.
+  compiler::CompileRequest r;
+  r.model = model;
+  r.dialect = ir::Dialect::float_ptq;
+  for (const auto& c : o.calib) r.quantization.calibration.emplace_back(c);
+  r.quantization.estimator = *estimator;
+  r.quantization.percentile = o.percentile;
+  r.quantization.pooled_copies = o.pooled_copies;
+  if (!o.quiet) r.quantization.progress = fe::stderr_progress();
+  compiler::CompileResult compiled = compiler::compile(r);
+  return PlanSource{load_plan_bytes(std::move(compiled.plan_bytes), o.model),
+                    std::move(compiled.quantized)};
 }
 
 // The ToF frame of each image for the command comparison (null: none).
