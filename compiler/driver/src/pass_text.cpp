@@ -44,7 +44,7 @@ std::string tile_text(int index, const fb::TileT& t) {
 
 std::string segment_text(const fb::ParamSegmentT& s) {
   return fmt::format(
-      "  segment {} B blob {} at {} {} exec L2 {}: weights {}+{} requant {}/{}+{} bias {}+{}\n",
+      "  segment {} B blob {} at {} {} exec l2 {}: weights {}+{} requant {}/{}+{} bias {}+{}\n",
       s.bytes, s.blob_offset, fb::EnumNameMemLevel(s.level), s.level_offset, s.exec_l2_offset,
       s.weights_offset, s.weights_bytes, s.mul_offset, s.add_offset, s.requant_bytes, s.bias_offset,
       s.bias_bytes);
