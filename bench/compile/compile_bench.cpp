@@ -1,17 +1,18 @@
 #include <benchmark/benchmark.h>
 
 #include "test_graphs.h"
-#include "wren/backend/compile.h"
 #include "wren/base/data_path.h"
-#include "wren/frontend/import.h"
+#include "wren/compiler/compile.h"
 
 namespace {
 
+// The back-end passes on a graph built in memory.
 void BM_CompileDronetSyntheticGraph(benchmark::State& state) {
   const wren::ir::Graph g = wren::testing::make_dronet_graph();
-  const wren::backend::Target target = wren::backend::load_default_target();
+  wren::compiler::CompileRequest request;
+  request.target = wren::backend::load_default_target();
   for (auto _ : state) {
-    auto result = wren::backend::compile_graph(g, target);
+    auto result = wren::compiler::compile_imported(g, request);
     benchmark::DoNotOptimize(result.plan_bytes.data());
   }
 }
@@ -19,11 +20,11 @@ BENCHMARK(BM_CompileDronetSyntheticGraph)->Unit(benchmark::kMillisecond);
 
 // The whole `wren compile` work: ONNX import + compile.
 void compile_onnx(benchmark::State& state, const char* relative) {
-  const auto model = wren::find_data(relative);
-  const wren::backend::Target target = wren::backend::load_default_target();
+  wren::compiler::CompileRequest request;
+  request.model = wren::find_data(relative);
+  request.target = wren::backend::load_default_target();
   for (auto _ : state) {
-    const wren::ir::Graph g = wren::frontend::import_onnx(model);
-    auto result = wren::backend::compile_graph(g, target);
+    auto result = wren::compiler::compile(request);
     benchmark::DoNotOptimize(result.plan_bytes.data());
   }
 }
