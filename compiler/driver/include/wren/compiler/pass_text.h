@@ -6,12 +6,14 @@
 //   build-plan and later                   the plan: tensors, weights, layers with
 //                                          their segments and cycles, totals,
 //                                          memory map, post nodes
-// A layer reads
-//   layer 0 "Conv_0" conv2d kernel conv2d_im2col_ho tile 8x100x16/1 l1 34960 B double-buffered 26
-//   tiles
-//     tile 0 slot 0 out r0+8 c0+100 o0+16 in r0+17 c0+200 i0+1 first last cycles 27000/1300/900
+// A layer reads (dronet's first conv after "tile"; "build-plan" adds its
+// segment, requant, L3 prefetch and node cycles):
+//   layer 0 "Conv_0" conv2d kernel conv2d_im2col_ho tile 8x100x16/1 l1 34960 B double-buffered
+//       26 tiles 8000000 MACs                                            (one line)
+//     tile 0 slot 0 out r0+8 c0+100 o0+16 in r0+17 c0+200 i0+1 first last cycles 27540/796/2173
 //       buffer input slot 0 offset 0 bytes 3400
-//       dma-in L2 1000 -> L1 0: 1 x 17 x 200 B, strides src 200/0 dst 200/0
+//       dma-in l2 160000 -> l1 0: 1 x 1 x 3400 B, strides src 0/0 dst 0/0
+// (transfers: count_2 x count_1 x inner bytes, strides _1/_2).
 #pragma once
 
 #include <string>
