@@ -1,5 +1,5 @@
 # Target description, cycle model, tiler, memory planner, plan writer and report.
-file(GLOB WREN_BACKEND_SRC CONFIGURE_DEPENDS src/*.cpp)
+file(GLOB WREN_BACKEND_SRC CONFIGURE_DEPENDS src/*.cpp src/tiling/*.cpp)
 add_library(wren_backend ${WREN_BACKEND_SRC})
 target_include_directories(wren_backend PUBLIC include)
 target_compile_definitions(wren_backend PRIVATE WREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,12 +1,25 @@
 // The tiler: for one layer, the tile sizes over output rows, columns, output
 // channels and input channels (int32 partial sums), the kernel variant, the
 // L1 layout of every (double-buffered) buffer and the DMA transfers of every
-// tile. It enumerates candidate tile shapes whose buffers fit the L1 budget,
-// costs each under the cycle model (each candidate kernel variant from
-// kernels::conv2d_candidates), and keeps the cheapest. Unlike DORY, which
-// maximises L1 occupancy under heuristics, the objective is modelled time;
-// DORY's preferences (rows a multiple of the cores, channels a multiple of 4)
-// emerge from split_range() imbalance and the 4x2 leftover costs.
+// tile.
+//
+// It is three parts, so that an op or a search strategy is added in one place
+// (src/tiling/):
+// - an op descriptor per op family (conv2d, conv2d_maxpool, pool, add,
+//   linear) states what only the op knows: which dimensions it tiles and in
+//   what multiples, the input extent of an output range (halo, stride,
+//   kernel, dilation), its L1 buffer sizes, its weight slice per tile, its
+//   per-tile kernel parameters and their cycle-model cost;
+// - the generic engine turns one candidate into a tiling: L1 layout, one or
+//   two slots per buffer, activation DMA, load de-duplication, tile order and
+//   pipeline (or serial) costing;
+// - a TilingPolicy picks the candidate. The default, CheapestTimePolicy,
+//   keeps the cheapest modelled time; unlike DORY, which maximises L1
+//   occupancy under heuristics, DORY's preferences (rows a multiple of the
+//   cores, channels a multiple of 4) then emerge from split_range()
+//   imbalance and the 4x2 leftover costs. A DORY-style policy can be passed
+//   to tile_layer() to compare the cycle model with DORY's numbers like for
+//   like.
 //
 // Tile order: output-channel tiles outermost, then row and column tiles, then
 // input-channel tiles innermost, so that partial sums complete before the
@@ -17,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,9 +99,76 @@ struct LayerTiling {
   int candidates_tried = 0;
 };
 
-// Tiles op `op_index` of `graph`; throws Error(does_not_fit) naming the layer
-// and the minimum L1 bytes any tiling needs against the budget.
+// One candidate tiling of a layer: tile sizes, kernel variant, and whether
+// transfers overlap compute (two slots for buffers loaded more than once).
+struct TileCandidate {
+  TileShape shape;
+  kernels::KernelId kernel = kernels::KernelId::count;
+  bool double_buffer = true;
+};
+
+// The tile sizes a layer's descriptor allows, each list largest (the whole
+// dimension) first.
+struct TileSpace {
+  std::vector<kernels::KernelId> kernels;  // best guess first
+  std::vector<int> out_rows, out_cols, out_chs;
+  // Empty when the input channels are the output channels' (depthwise,
+  // pooling, add): a candidate's in_chs is then its out_chs.
+  std::vector<int> in_chs;
+
+  // Kernels x rows x columns x output channels x input channels, nested in
+  // that order; columns only the full width unless `split_cols`.
+  std::vector<TileCandidate> candidates(bool split_cols, bool double_buffer) const;
+};
+
+struct CandidateCost {
+  uint32_t l1_bytes = 0;
+  double total_cycles = 0;  // LayerTiling::total_cycles
+};
+
+// What a policy may ask the generic engine about candidates of one layer.
+class CandidateEvaluator {
+ public:
+  virtual ~CandidateEvaluator() = default;
+  // The L1 bytes of its buffers; nothing when they exceed the budget or the
+  // candidate is not a tiling of the layer. Builds no tiles (cheap).
+  virtual std::optional<uint32_t> l1_bytes(const TileCandidate& c) = 0;
+  // Its L1 bytes and modelled time; nothing when l1_bytes() has none.
+  virtual std::optional<CandidateCost> evaluate(const TileCandidate& c) = 0;
+};
+
+struct PolicyDecision {
+  TileCandidate chosen;
+  int candidates_tried = 0;  // reported as LayerTiling::candidates_tried
+};
+
+// Chooses a layer's tiling among the candidates of its TileSpace. Policies
+// know no op: everything op-specific is in the space and the evaluator.
+class TilingPolicy {
+ public:
+  virtual ~TilingPolicy() = default;
+  // Nothing when no candidate fits.
+  virtual std::optional<PolicyDecision> choose(const TileSpace& space,
+                                               CandidateEvaluator& eval) const = 0;
+};
+
+// Phases, cheapest first: double-buffered full-width tiles, then column
+// tiles (narrower tiles multiply halos and DMA rows), then the same with
+// single buffers (no transfer/compute overlap). The first phase where some
+// candidate fits is costed whole; the cheapest modelled time wins, the
+// first of equals on ties.
+class CheapestTimePolicy final : public TilingPolicy {
+ public:
+  std::optional<PolicyDecision> choose(const TileSpace& space,
+                                       CandidateEvaluator& eval) const override;
+};
+
+// Tiles op `op_index` of `graph` with `policy` (CheapestTimePolicy when not
+// given); throws Error(does_not_fit) naming the layer and the minimum L1
+// bytes any tiling needs against the budget.
 LayerTiling tile_layer(const ir::Graph& graph, int op_index, const Target& target,
                        const LayerPlacement& placement);
+LayerTiling tile_layer(const ir::Graph& graph, int op_index, const Target& target,
+                       const LayerPlacement& placement, const TilingPolicy& policy);
 
 }  // namespace wren::backend

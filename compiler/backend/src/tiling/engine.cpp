@@ -1,0 +1,324 @@
+#include "engine.h"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+#include "tile_space.h"
+#include "transfers.h"
+#include "wren/base/error.h"
+
+namespace wren::backend::tiling {
+namespace {
+
+constexpr int kMaxTilesPerLayer = 4096;
+
+using Slots = std::array<uint32_t, 2>;  // L1 offset of slot 0 and 1 (equal when one slot)
+
+bool contains(const std::vector<kernels::KernelId>& ids, kernels::KernelId id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+}  // namespace
+
+// One candidate's geometry and L1 layout.
+struct TilingEngine::Layout {
+  TileCandidate c;
+  std::vector<Span> rows, cols, out_chs, in_chs;  // tiles of each dimension
+  bool in_follows_out = false;                    // in_chs unused: each tile's are its out_chs
+  std::vector<Extent> in_rows, in_cols;           // per row / column tile
+  BufferSizes sizes;
+  std::array<Slots, 2> in_at{};  // per activation input
+  Slots w_at{}, rq_at{}, b_at{}, out_at{};
+  uint32_t psum_at = 0, im2col_at = 0;
+  int input_slots = 1, weight_slots = 1, rq_slots = 1, out_slots = 1;
+  uint64_t l1_bytes = 0;
+  std::size_t n_tiles = 0;
+};
+
+TilingEngine::TilingEngine(const ir::Graph& graph, int op_index, const Target& target,
+                           const LayerPlacement& placement)
+    : op_(graph.ops.at(static_cast<std::size_t>(op_index))),
+      target_(target),
+      placement_(placement),
+      ctx_{graph, op_, target, param_layout(op_)},
+      desc_(make_op_descriptor(ctx_)),
+      inputs_(desc_->inputs()),
+      output_(desc_->output()),
+      dims_(desc_->dims()),
+      space_(make_tile_space(dims_, desc_->kernels())) {
+  WREN_ASSERT(placement_.input_l2_offsets.size() == op_.inputs.size());
+  WREN_ASSERT(inputs_.size() == op_.inputs.size() && !inputs_.empty() && inputs_.size() <= 2);
+}
+
+TilingEngine::~TilingEngine() = default;
+
+std::optional<TilingEngine::Layout> TilingEngine::lay_out(const TileCandidate& c) {
+  // A candidate outside the descriptor's dimensions is no tiling of the layer.
+  const TileShape& s = c.shape;
+  const DimTiling& od = dims_.out_chs;
+  const int in_channels = inputs_.front().c;
+  if (!contains(space_.kernels, c.kernel)) return std::nullopt;
+  if (s.out_rows < 1 || s.out_rows > output_.h || s.out_cols < 1 || s.out_cols > output_.w)
+    return std::nullopt;
+  if (s.out_chs < 1 || s.out_chs > output_.c || s.out_chs % od.unit != 0) return std::nullopt;
+  if ((!dims_.rows.tiled && s.out_rows != output_.h) ||
+      (!dims_.cols.tiled && s.out_cols != output_.w) ||
+      (!od.tiled && s.out_chs != od.extent * od.unit))
+    return std::nullopt;
+  switch (dims_.in_chs) {
+    case InChannels::whole:
+      if (s.in_chs != dims_.in_ch_extent) return std::nullopt;
+      break;
+    case InChannels::follow_out:
+      if (s.in_chs != s.out_chs) return std::nullopt;
+      break;
+    case InChannels::partial_sums:
+      if (s.in_chs < 1 || s.in_chs > in_channels) return std::nullopt;
+      break;
+  }
+
+  Layout l;
+  l.c = c;
+  l.rows = split_even(output_.h, s.out_rows);
+  l.cols = split_even(output_.w, s.out_cols);
+  l.out_chs = split_even(output_.c, s.out_chs);
+  l.in_follows_out = dims_.in_chs == InChannels::follow_out;
+  l.in_chs = dims_.in_chs == InChannels::partial_sums ? split_even(in_channels, s.in_chs)
+                                                      : std::vector<Span>{{0, in_channels}};
+  l.n_tiles = l.out_chs.size() * l.rows.size() * l.cols.size() * l.in_chs.size();
+  if (l.n_tiles > static_cast<std::size_t>(kMaxTilesPerLayer)) return std::nullopt;
+
+  TileMaxima m;
+  for (Span r : l.rows) {
+    l.in_rows.push_back(desc_->input_extent(Axis::rows, r));
+    if (l.in_rows.back().size <= 0) return std::nullopt;
+    m.in_rows = std::max(m.in_rows, l.in_rows.back().size);
+  }
+  for (Span col : l.cols) {
+    l.in_cols.push_back(desc_->input_extent(Axis::cols, col));
+    if (l.in_cols.back().size <= 0) return std::nullopt;
+    m.in_cols = std::max(m.in_cols, l.in_cols.back().size);
+  }
+  m.out_rows = s.out_rows, m.out_cols = s.out_cols;
+  m.out_chs = l.out_chs.front().size;
+  m.in_chs = l.in_follows_out ? m.out_chs : l.in_chs.front().size;
+  m.partial_sums = l.in_chs.size() > 1;
+  l.sizes = desc_->buffers(c, m);
+
+  // Loads per buffer in tile order (oc, row, col, ic) decide one or two slots.
+  const std::size_t n_spatial = l.rows.size() * l.cols.size();
+  const std::size_t input_loads = l.in_follows_out                   ? l.out_chs.size() * n_spatial
+                                  : n_spatial * l.in_chs.size() == 1 ? 1
+                                                                     : l.n_tiles;
+  const std::size_t weight_loads = l.in_chs.size() == 1 ? l.out_chs.size() : l.n_tiles;
+  const std::size_t rq_loads = l.out_chs.size();
+  const std::size_t out_tiles = l.out_chs.size() * n_spatial;
+  const auto slots = [&](std::size_t loads) { return c.double_buffer && loads > 1 ? 2 : 1; };
+  l.input_slots = slots(input_loads);
+  l.weight_slots = slots(weight_loads);
+  l.rq_slots = slots(rq_loads);
+  l.out_slots = slots(out_tiles);
+
+  // L1 layout, in buffer-kind order.
+  const uint32_t align = target_.l1_alignment_bytes;
+  uint64_t cursor = 0;
+  const auto place = [&](uint64_t bytes, int count) {
+    Slots at{0, 0};
+    for (int i = 0; i < count; ++i) {
+      at[i] = static_cast<uint32_t>(std::min<uint64_t>(cursor, UINT32_MAX));
+      cursor = align_up(cursor + bytes, align);
+    }
+    if (count == 1) at[1] = at[0];
+    return at;
+  };
+  l.in_at[0] = place(l.sizes.input, l.input_slots);
+  if (inputs_.size() == 2) l.in_at[1] = place(l.sizes.input2, l.input_slots);
+  if (l.sizes.weights) l.w_at = place(l.sizes.weights, l.weight_slots);
+  if (l.sizes.requant) l.rq_at = place(l.sizes.requant, l.rq_slots);
+  if (l.sizes.bias) l.b_at = place(l.sizes.bias, l.rq_slots);
+  l.out_at = place(l.sizes.output, l.out_slots);
+  if (l.sizes.psum) l.psum_at = place(l.sizes.psum, 1)[0];
+  if (l.sizes.im2col_per_core) l.im2col_at = place(l.sizes.im2col_per_core * target_.cores, 1)[0];
+  l.l1_bytes = cursor;
+  min_bytes_needed_ = std::min(min_bytes_needed_, cursor);
+  if (cursor > target_.l1_budget_bytes) return std::nullopt;
+  return l;
+}
+
+void TilingEngine::build_tiles(const Layout& l, bool keep, LayerTiling& result) const {
+  result = LayerTiling{};
+  result.kernel = l.c.kernel;
+  result.shape = l.c.shape;
+  result.l1_bytes = static_cast<uint32_t>(l.l1_bytes);
+  std::vector<TileTime> times;
+  times.reserve(l.n_tiles);
+  std::array<long long, 3> in_key{-1, -1, -1};
+  std::array<long long, 2> w_key{-1, -1};
+  long long rq_key = -1;
+  int in_slot = 1, w_slot = 1, rq_slot = 1, out_slot = 1;
+  const DmaCost& dma = target_.l2_l1;
+  const uint32_t seg = placement_.params_l2_offset;
+  const ParamLayout& layout = ctx_.layout;
+  const int rq_ch = layout.requant_channels;
+  const auto next = [](int slot, int slots) { return slots == 2 ? 1 - slot : 0; };
+  Tile tile;
+  for (std::size_t oi = 0; oi < l.out_chs.size(); ++oi) {
+    for (std::size_t ri = 0; ri < l.rows.size(); ++ri) {
+      for (std::size_t ci = 0; ci < l.cols.size(); ++ci) {
+        for (std::size_t ii = 0; ii < l.in_chs.size(); ++ii) {
+          const Span oc = l.out_chs[oi];
+          const Span ic = l.in_follows_out ? oc : l.in_chs[ii];
+          tile.dma_in.clear();
+          tile.dma_out.clear();
+          tile.buffers.clear();
+          tile.out_row_begin = l.rows[ri].begin, tile.out_rows = l.rows[ri].size;
+          tile.out_col_begin = l.cols[ci].begin, tile.out_cols = l.cols[ci].size;
+          tile.out_ch_begin = oc.begin, tile.out_chs = oc.size;
+          tile.in_ch_begin = ic.begin, tile.in_chs = ic.size;
+          tile.in_ch_first = ii == 0;
+          tile.in_ch_last = ii + 1 == l.in_chs.size();
+          tile.in_row_begin = l.in_rows[ri].begin, tile.in_rows = l.in_rows[ri].size;
+          tile.in_col_begin = l.in_cols[ci].begin, tile.in_cols = l.in_cols[ci].size;
+          const Region in_region{tile.in_row_begin, tile.in_rows, tile.in_col_begin,
+                                 tile.in_cols,      ic.begin,     ic.size};
+
+          // Activation inputs: the same region of each.
+          const std::array<long long, 3> ik{static_cast<long long>(ri), static_cast<long long>(ci),
+                                            static_cast<long long>(l.in_follows_out ? oi : ii)};
+          if (ik != in_key) {
+            in_key = ik;
+            in_slot = next(in_slot, l.input_slots);
+            for (std::size_t k = 0; k < inputs_.size(); ++k) {
+              const ActivationView& v = inputs_[k];
+              tile.dma_in.push_back(l2_to_l1(placement_.input_l2_offsets[k], v.w, v.c, v.elem,
+                                             in_region, l.in_at[k][in_slot]));
+            }
+          }
+          for (std::size_t k = 0; k < inputs_.size(); ++k) {
+            const uint64_t bytes =
+                activation_bytes(tile.in_rows, tile.in_cols, ic.size, inputs_[k].elem);
+            tile.buffers.push_back({k == 0 ? BufferKind::input : BufferKind::input2,
+                                    l.in_at[k][in_slot], static_cast<uint32_t>(bytes),
+                                    static_cast<uint8_t>(in_slot), 0});
+          }
+
+          // Weights, loaded when their (output, input) channel tile changes.
+          if (l.sizes.weights) {
+            const std::array<long long, 2> wk{static_cast<long long>(oi),
+                                              static_cast<long long>(ii)};
+            const bool load = wk != w_key;
+            if (load) {
+              w_key = wk;
+              w_slot = next(w_slot, l.weight_slots);
+            }
+            const WeightSlice w =
+                desc_->weights(oc, ic, seg + layout.weights_offset, l.w_at[w_slot]);
+            if (load) tile.dma_in.push_back(w.transfer);
+            tile.buffers.push_back({BufferKind::weights, l.w_at[w_slot],
+                                    static_cast<uint32_t>(w.bytes), static_cast<uint8_t>(w_slot),
+                                    0});
+          }
+
+          // Requant and bias, loaded with each output-channel tile.
+          const bool new_oc = rq_key != static_cast<long long>(oi);
+          if (new_oc) {
+            rq_key = static_cast<long long>(oi);
+            rq_slot = next(rq_slot, l.rq_slots);
+          }
+          if (l.sizes.requant) {
+            const uint64_t n = rq_ch == 1 ? 1 : oc.size;
+            const uint64_t first = rq_ch == 1 ? 0 : oc.begin;
+            if (new_oc) {
+              tile.dma_in.push_back(make_transfer(
+                  MemLevel::l2, seg + layout.mul_offset + first * 8, MemLevel::l1, l.rq_at[rq_slot],
+                  n * 8, 2, layout.add_offset - layout.mul_offset, n * 8, 1, 0, 0));
+            }
+            tile.buffers.push_back({BufferKind::requant, l.rq_at[rq_slot],
+                                    static_cast<uint32_t>(n * 16), static_cast<uint8_t>(rq_slot),
+                                    0});
+          }
+          if (l.sizes.bias) {
+            if (new_oc) {
+              tile.dma_in.push_back(l2_to_l1_flat(seg + layout.bias_offset + oc.begin * 4ull,
+                                                  l.b_at[rq_slot], oc.size * 4ull));
+            }
+            tile.buffers.push_back({BufferKind::bias, l.b_at[rq_slot],
+                                    static_cast<uint32_t>(oc.size * 4),
+                                    static_cast<uint8_t>(rq_slot), 0});
+          }
+
+          // Output after the last input-channel tile; partial sums before.
+          const uint64_t tile_pixels = static_cast<uint64_t>(tile.out_rows) * tile.out_cols;
+          if (tile.in_ch_last) {
+            out_slot = next(out_slot, l.out_slots);
+            tile.slot = static_cast<uint8_t>(out_slot);
+            tile.buffers.push_back({BufferKind::output, l.out_at[out_slot],
+                                    static_cast<uint32_t>(tile_pixels * oc.size * output_.elem),
+                                    static_cast<uint8_t>(out_slot), 0});
+            tile.dma_out.push_back(l1_to_l2(l.out_at[out_slot], placement_.output_l2_offset,
+                                            output_.w, output_.c, output_.elem,
+                                            {tile.out_row_begin, tile.out_rows, tile.out_col_begin,
+                                             tile.out_cols, oc.begin, oc.size}));
+          } else {
+            tile.slot = 0;
+          }
+          if (l.sizes.psum) {
+            tile.buffers.push_back({BufferKind::psum, l.psum_at,
+                                    static_cast<uint32_t>(tile_pixels * oc.size * 4), 0, 0});
+          }
+          if (l.sizes.im2col_per_core) {
+            tile.buffers.push_back({BufferKind::im2col, l.im2col_at,
+                                    static_cast<uint32_t>(l.sizes.im2col_per_core * target_.cores),
+                                    0, static_cast<uint32_t>(l.sizes.im2col_per_core)});
+          }
+
+          // Kernel params and compute time.
+          TileSite site;
+          site.kernel = l.c.kernel;
+          site.out_rows = l.rows[ri], site.out_cols = l.cols[ci];
+          site.out_chs = oc, site.in_chs = ic;
+          site.in_rows = l.in_rows[ri], site.in_cols = l.in_cols[ci];
+          site.in_ch_first = tile.in_ch_first, site.in_ch_last = tile.in_ch_last;
+          TileKernel k = desc_->kernel(site);
+          tile.params = std::move(k.params);
+          TileTime time{k.compute_cycles, 0, 0};
+          for (const Transfer& t : tile.dma_in) time.dma_in += transfer_cycles(dma, t);
+          for (const Transfer& t : tile.dma_out) time.dma_out += transfer_cycles(dma, t);
+          tile.time = time;
+          times.push_back(time);
+          result.compute_cycles += time.compute;
+          result.dma_in_cycles += time.dma_in;
+          result.dma_out_cycles += time.dma_out;
+          if (keep) result.tiles.push_back(tile);
+        }
+      }
+    }
+  }
+  result.double_buffered = l.c.double_buffer;
+  result.total_cycles = l.c.double_buffer ? pipeline_cycles(times) : serial_cycles(times);
+}
+
+std::optional<uint32_t> TilingEngine::l1_bytes(const TileCandidate& c) {
+  const std::optional<Layout> l = lay_out(c);
+  if (!l) return std::nullopt;
+  return static_cast<uint32_t>(l->l1_bytes);
+}
+
+std::optional<CandidateCost> TilingEngine::evaluate(const TileCandidate& c) {
+  const std::optional<Layout> l = lay_out(c);
+  if (!l) return std::nullopt;
+  LayerTiling t;
+  build_tiles(*l, false, t);
+  return CandidateCost{t.l1_bytes, t.total_cycles};
+}
+
+std::optional<LayerTiling> TilingEngine::tiling(const TileCandidate& c) {
+  const std::optional<Layout> l = lay_out(c);
+  if (!l) return std::nullopt;
+  LayerTiling t;
+  build_tiles(*l, true, t);
+  return t;
+}
+
+}  // namespace wren::backend::tiling

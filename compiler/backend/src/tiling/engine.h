@@ -1,0 +1,48 @@
+// The generic half of the tiler: from one candidate and the op's descriptor,
+// the L1 layout (one or two slots per buffer by its number of loads), the
+// tiles in order (output channels, rows, columns, input channels), the DMA of
+// activations, constants loaded only when their content changes, and the
+// layer's time under the pipeline (or serial) model. It knows no op.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "op_descriptor.h"
+#include "wren/backend/tiler.h"
+
+namespace wren::backend::tiling {
+
+class TilingEngine final : public CandidateEvaluator {
+ public:
+  TilingEngine(const ir::Graph& graph, int op_index, const Target& target,
+               const LayerPlacement& placement);
+  ~TilingEngine() override;
+
+  const TileSpace& space() const { return space_; }
+  std::optional<uint32_t> l1_bytes(const TileCandidate& c) override;
+  std::optional<CandidateCost> evaluate(const TileCandidate& c) override;
+  // `c` with all its tiles; nothing when it does not fit.
+  std::optional<LayerTiling> tiling(const TileCandidate& c);
+  // The least L1 any candidate asked so far needed (for does-not-fit errors).
+  uint64_t min_bytes_needed() const { return min_bytes_needed_; }
+
+ private:
+  struct Layout;
+  std::optional<Layout> lay_out(const TileCandidate& c);
+  void build_tiles(const Layout& l, bool keep, LayerTiling& result) const;
+
+  const ir::Op& op_;
+  const Target& target_;
+  const LayerPlacement& placement_;
+  OpContext ctx_;
+  std::unique_ptr<OpDescriptor> desc_;
+  std::vector<ActivationView> inputs_;
+  ActivationView output_;
+  TilingDims dims_;
+  TileSpace space_;
+  uint64_t min_bytes_needed_ = UINT64_MAX;
+};
+
+}  // namespace wren::backend::tiling
