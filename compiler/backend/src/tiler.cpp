@@ -4,13 +4,8 @@
 #include "wren/base/error.h"
 
 namespace wren::backend {
-namespace {
 
-uint64_t align_up(uint64_t v, uint64_t a) {
-  return (v + a - 1) / a * a;
-}
-
-}  // namespace
+using tiling::align_up;
 
 ParamLayout param_layout(const ir::Op& op) {
   ParamLayout l;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <limits>
+#include <cstdint>
 
 #include "tile_space.h"
 #include "transfers.h"
@@ -17,6 +17,10 @@ using Slots = std::array<uint32_t, 2>;  // L1 offset of slot 0 and 1 (equal when
 
 bool contains(const std::vector<kernels::KernelId>& ids, kernels::KernelId id) {
   return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+int next_slot(int slot, int slots) {
+  return slots == 2 ? 1 - slot : 0;
 }
 
 }  // namespace
@@ -146,6 +150,119 @@ std::optional<TilingEngine::Layout> TilingEngine::lay_out(const TileCandidate& c
   return l;
 }
 
+// What each slot holds while the tiles run in order: a buffer is transferred
+// only when its content changes, into the other slot when it has two.
+struct TilingEngine::Residency {
+  std::array<long long, 3> in_key{-1, -1, -1};  // row tile, column tile, channel tile
+  std::array<long long, 2> w_key{-1, -1};       // output, input channel tile
+  long long rq_key = -1;                        // output channel tile
+  int in_slot = 1, w_slot = 1, rq_slot = 1, out_slot = 1;
+};
+
+// One tile's position in the candidate's dimensions.
+struct TilingEngine::TileIndex {
+  std::size_t oi = 0, ri = 0, ci = 0, ii = 0;
+  Span oc, ic;  // output and input channels (ic = oc when they follow)
+};
+
+void TilingEngine::add_inputs(const Layout& l, const TileIndex& at, Residency& r,
+                              Tile& tile) const {
+  const std::array<long long, 3> key{static_cast<long long>(at.ri), static_cast<long long>(at.ci),
+                                     static_cast<long long>(l.in_follows_out ? at.oi : at.ii)};
+  const Region region{tile.in_row_begin, tile.in_rows, tile.in_col_begin,
+                      tile.in_cols,      at.ic.begin,  at.ic.size};
+  if (key != r.in_key) {
+    r.in_key = key;
+    r.in_slot = next_slot(r.in_slot, l.input_slots);
+    for (std::size_t k = 0; k < inputs_.size(); ++k) {
+      const ActivationView& v = inputs_[k];
+      tile.dma_in.push_back(l2_to_l1(placement_.input_l2_offsets[k], v.w, v.c, v.elem, region,
+                                     l.in_at[k][r.in_slot]));
+    }
+  }
+  for (std::size_t k = 0; k < inputs_.size(); ++k) {
+    const uint64_t bytes =
+        activation_bytes(tile.in_rows, tile.in_cols, at.ic.size, inputs_[k].elem);
+    tile.buffers.push_back({k == 0 ? BufferKind::input : BufferKind::input2, l.in_at[k][r.in_slot],
+                            static_cast<uint32_t>(bytes), static_cast<uint8_t>(r.in_slot), 0});
+  }
+}
+
+void TilingEngine::add_constants(const Layout& l, const TileIndex& at, Residency& r,
+                                 Tile& tile) const {
+  const uint32_t seg = placement_.params_l2_offset;
+  const ParamLayout& layout = ctx_.layout;
+  if (l.sizes.weights) {
+    const std::array<long long, 2> key{static_cast<long long>(at.oi),
+                                       static_cast<long long>(at.ii)};
+    const bool load = key != r.w_key;
+    if (load) {
+      r.w_key = key;
+      r.w_slot = next_slot(r.w_slot, l.weight_slots);
+    }
+    const WeightSlice w =
+        desc_->weights(at.oc, at.ic, seg + layout.weights_offset, l.w_at[r.w_slot]);
+    if (load) tile.dma_in.push_back(w.transfer);
+    tile.buffers.push_back({BufferKind::weights, l.w_at[r.w_slot], static_cast<uint32_t>(w.bytes),
+                            static_cast<uint8_t>(r.w_slot), 0});
+  }
+
+  // Requant and bias, loaded with each output-channel tile.
+  const bool new_oc = r.rq_key != static_cast<long long>(at.oi);
+  if (new_oc) {
+    r.rq_key = static_cast<long long>(at.oi);
+    r.rq_slot = next_slot(r.rq_slot, l.rq_slots);
+  }
+  const Span oc = at.oc;
+  if (l.sizes.requant) {
+    const int rq_ch = layout.requant_channels;
+    const uint64_t n = rq_ch == 1 ? 1 : oc.size;
+    const uint64_t first = rq_ch == 1 ? 0 : oc.begin;
+    if (new_oc) {
+      tile.dma_in.push_back(make_transfer(MemLevel::l2, seg + layout.mul_offset + first * 8,
+                                          MemLevel::l1, l.rq_at[r.rq_slot], n * 8, 2,
+                                          layout.add_offset - layout.mul_offset, n * 8, 1, 0, 0));
+    }
+    tile.buffers.push_back({BufferKind::requant, l.rq_at[r.rq_slot], static_cast<uint32_t>(n * 16),
+                            static_cast<uint8_t>(r.rq_slot), 0});
+  }
+  if (l.sizes.bias) {
+    if (new_oc) {
+      tile.dma_in.push_back(l2_to_l1_flat(seg + layout.bias_offset + oc.begin * 4ull,
+                                          l.b_at[r.rq_slot], oc.size * 4ull));
+    }
+    tile.buffers.push_back({BufferKind::bias, l.b_at[r.rq_slot], static_cast<uint32_t>(oc.size * 4),
+                            static_cast<uint8_t>(r.rq_slot), 0});
+  }
+}
+
+void TilingEngine::add_output(const Layout& l, const TileIndex& at, Residency& r,
+                              Tile& tile) const {
+  const Span oc = at.oc;
+  const uint64_t tile_pixels = static_cast<uint64_t>(tile.out_rows) * tile.out_cols;
+  if (tile.in_ch_last) {
+    r.out_slot = next_slot(r.out_slot, l.out_slots);
+    tile.slot = static_cast<uint8_t>(r.out_slot);
+    tile.buffers.push_back({BufferKind::output, l.out_at[r.out_slot],
+                            static_cast<uint32_t>(tile_pixels * oc.size * output_.elem),
+                            static_cast<uint8_t>(r.out_slot), 0});
+    tile.dma_out.push_back(l1_to_l2(
+        l.out_at[r.out_slot], placement_.output_l2_offset, output_.w, output_.c, output_.elem,
+        {tile.out_row_begin, tile.out_rows, tile.out_col_begin, tile.out_cols, oc.begin, oc.size}));
+  } else {
+    tile.slot = 0;  // partial sums stay in L1
+  }
+  if (l.sizes.psum) {
+    tile.buffers.push_back(
+        {BufferKind::psum, l.psum_at, static_cast<uint32_t>(tile_pixels * oc.size * 4), 0, 0});
+  }
+  if (l.sizes.im2col_per_core) {
+    tile.buffers.push_back({BufferKind::im2col, l.im2col_at,
+                            static_cast<uint32_t>(l.sizes.im2col_per_core * target_.cores), 0,
+                            static_cast<uint32_t>(l.sizes.im2col_per_core)});
+  }
+}
+
 void TilingEngine::build_tiles(const Layout& l, bool keep, LayerTiling& result) const {
   result = LayerTiling{};
   result.kernel = l.c.kernel;
@@ -153,138 +270,42 @@ void TilingEngine::build_tiles(const Layout& l, bool keep, LayerTiling& result) 
   result.l1_bytes = static_cast<uint32_t>(l.l1_bytes);
   std::vector<TileTime> times;
   times.reserve(l.n_tiles);
-  std::array<long long, 3> in_key{-1, -1, -1};
-  std::array<long long, 2> w_key{-1, -1};
-  long long rq_key = -1;
-  int in_slot = 1, w_slot = 1, rq_slot = 1, out_slot = 1;
-  const DmaCost& dma = target_.l2_l1;
-  const uint32_t seg = placement_.params_l2_offset;
-  const ParamLayout& layout = ctx_.layout;
-  const int rq_ch = layout.requant_channels;
-  const auto next = [](int slot, int slots) { return slots == 2 ? 1 - slot : 0; };
+  Residency resident;
   Tile tile;
-  for (std::size_t oi = 0; oi < l.out_chs.size(); ++oi) {
-    for (std::size_t ri = 0; ri < l.rows.size(); ++ri) {
-      for (std::size_t ci = 0; ci < l.cols.size(); ++ci) {
-        for (std::size_t ii = 0; ii < l.in_chs.size(); ++ii) {
-          const Span oc = l.out_chs[oi];
-          const Span ic = l.in_follows_out ? oc : l.in_chs[ii];
+  TileIndex at;
+  for (at.oi = 0; at.oi < l.out_chs.size(); ++at.oi) {
+    for (at.ri = 0; at.ri < l.rows.size(); ++at.ri) {
+      for (at.ci = 0; at.ci < l.cols.size(); ++at.ci) {
+        for (at.ii = 0; at.ii < l.in_chs.size(); ++at.ii) {
+          at.oc = l.out_chs[at.oi];
+          at.ic = l.in_follows_out ? at.oc : l.in_chs[at.ii];
+          TileSite site;
+          site.kernel = l.c.kernel;
+          site.out_rows = l.rows[at.ri], site.out_cols = l.cols[at.ci];
+          site.out_chs = at.oc, site.in_chs = at.ic;
+          site.in_rows = l.in_rows[at.ri], site.in_cols = l.in_cols[at.ci];
+          site.in_ch_first = at.ii == 0;
+          site.in_ch_last = at.ii + 1 == l.in_chs.size();
+
           tile.dma_in.clear();
           tile.dma_out.clear();
           tile.buffers.clear();
-          tile.out_row_begin = l.rows[ri].begin, tile.out_rows = l.rows[ri].size;
-          tile.out_col_begin = l.cols[ci].begin, tile.out_cols = l.cols[ci].size;
-          tile.out_ch_begin = oc.begin, tile.out_chs = oc.size;
-          tile.in_ch_begin = ic.begin, tile.in_chs = ic.size;
-          tile.in_ch_first = ii == 0;
-          tile.in_ch_last = ii + 1 == l.in_chs.size();
-          tile.in_row_begin = l.in_rows[ri].begin, tile.in_rows = l.in_rows[ri].size;
-          tile.in_col_begin = l.in_cols[ci].begin, tile.in_cols = l.in_cols[ci].size;
-          const Region in_region{tile.in_row_begin, tile.in_rows, tile.in_col_begin,
-                                 tile.in_cols,      ic.begin,     ic.size};
+          tile.out_row_begin = site.out_rows.begin, tile.out_rows = site.out_rows.size;
+          tile.out_col_begin = site.out_cols.begin, tile.out_cols = site.out_cols.size;
+          tile.out_ch_begin = at.oc.begin, tile.out_chs = at.oc.size;
+          tile.in_ch_begin = at.ic.begin, tile.in_chs = at.ic.size;
+          tile.in_ch_first = site.in_ch_first, tile.in_ch_last = site.in_ch_last;
+          tile.in_row_begin = site.in_rows.begin, tile.in_rows = site.in_rows.size;
+          tile.in_col_begin = site.in_cols.begin, tile.in_cols = site.in_cols.size;
+          add_inputs(l, at, resident, tile);
+          add_constants(l, at, resident, tile);
+          add_output(l, at, resident, tile);
 
-          // Activation inputs: the same region of each.
-          const std::array<long long, 3> ik{static_cast<long long>(ri), static_cast<long long>(ci),
-                                            static_cast<long long>(l.in_follows_out ? oi : ii)};
-          if (ik != in_key) {
-            in_key = ik;
-            in_slot = next(in_slot, l.input_slots);
-            for (std::size_t k = 0; k < inputs_.size(); ++k) {
-              const ActivationView& v = inputs_[k];
-              tile.dma_in.push_back(l2_to_l1(placement_.input_l2_offsets[k], v.w, v.c, v.elem,
-                                             in_region, l.in_at[k][in_slot]));
-            }
-          }
-          for (std::size_t k = 0; k < inputs_.size(); ++k) {
-            const uint64_t bytes =
-                activation_bytes(tile.in_rows, tile.in_cols, ic.size, inputs_[k].elem);
-            tile.buffers.push_back({k == 0 ? BufferKind::input : BufferKind::input2,
-                                    l.in_at[k][in_slot], static_cast<uint32_t>(bytes),
-                                    static_cast<uint8_t>(in_slot), 0});
-          }
-
-          // Weights, loaded when their (output, input) channel tile changes.
-          if (l.sizes.weights) {
-            const std::array<long long, 2> wk{static_cast<long long>(oi),
-                                              static_cast<long long>(ii)};
-            const bool load = wk != w_key;
-            if (load) {
-              w_key = wk;
-              w_slot = next(w_slot, l.weight_slots);
-            }
-            const WeightSlice w =
-                desc_->weights(oc, ic, seg + layout.weights_offset, l.w_at[w_slot]);
-            if (load) tile.dma_in.push_back(w.transfer);
-            tile.buffers.push_back({BufferKind::weights, l.w_at[w_slot],
-                                    static_cast<uint32_t>(w.bytes), static_cast<uint8_t>(w_slot),
-                                    0});
-          }
-
-          // Requant and bias, loaded with each output-channel tile.
-          const bool new_oc = rq_key != static_cast<long long>(oi);
-          if (new_oc) {
-            rq_key = static_cast<long long>(oi);
-            rq_slot = next(rq_slot, l.rq_slots);
-          }
-          if (l.sizes.requant) {
-            const uint64_t n = rq_ch == 1 ? 1 : oc.size;
-            const uint64_t first = rq_ch == 1 ? 0 : oc.begin;
-            if (new_oc) {
-              tile.dma_in.push_back(make_transfer(
-                  MemLevel::l2, seg + layout.mul_offset + first * 8, MemLevel::l1, l.rq_at[rq_slot],
-                  n * 8, 2, layout.add_offset - layout.mul_offset, n * 8, 1, 0, 0));
-            }
-            tile.buffers.push_back({BufferKind::requant, l.rq_at[rq_slot],
-                                    static_cast<uint32_t>(n * 16), static_cast<uint8_t>(rq_slot),
-                                    0});
-          }
-          if (l.sizes.bias) {
-            if (new_oc) {
-              tile.dma_in.push_back(l2_to_l1_flat(seg + layout.bias_offset + oc.begin * 4ull,
-                                                  l.b_at[rq_slot], oc.size * 4ull));
-            }
-            tile.buffers.push_back({BufferKind::bias, l.b_at[rq_slot],
-                                    static_cast<uint32_t>(oc.size * 4),
-                                    static_cast<uint8_t>(rq_slot), 0});
-          }
-
-          // Output after the last input-channel tile; partial sums before.
-          const uint64_t tile_pixels = static_cast<uint64_t>(tile.out_rows) * tile.out_cols;
-          if (tile.in_ch_last) {
-            out_slot = next(out_slot, l.out_slots);
-            tile.slot = static_cast<uint8_t>(out_slot);
-            tile.buffers.push_back({BufferKind::output, l.out_at[out_slot],
-                                    static_cast<uint32_t>(tile_pixels * oc.size * output_.elem),
-                                    static_cast<uint8_t>(out_slot), 0});
-            tile.dma_out.push_back(l1_to_l2(l.out_at[out_slot], placement_.output_l2_offset,
-                                            output_.w, output_.c, output_.elem,
-                                            {tile.out_row_begin, tile.out_rows, tile.out_col_begin,
-                                             tile.out_cols, oc.begin, oc.size}));
-          } else {
-            tile.slot = 0;
-          }
-          if (l.sizes.psum) {
-            tile.buffers.push_back({BufferKind::psum, l.psum_at,
-                                    static_cast<uint32_t>(tile_pixels * oc.size * 4), 0, 0});
-          }
-          if (l.sizes.im2col_per_core) {
-            tile.buffers.push_back({BufferKind::im2col, l.im2col_at,
-                                    static_cast<uint32_t>(l.sizes.im2col_per_core * target_.cores),
-                                    0, static_cast<uint32_t>(l.sizes.im2col_per_core)});
-          }
-
-          // Kernel params and compute time.
-          TileSite site;
-          site.kernel = l.c.kernel;
-          site.out_rows = l.rows[ri], site.out_cols = l.cols[ci];
-          site.out_chs = oc, site.in_chs = ic;
-          site.in_rows = l.in_rows[ri], site.in_cols = l.in_cols[ci];
-          site.in_ch_first = tile.in_ch_first, site.in_ch_last = tile.in_ch_last;
           TileKernel k = desc_->kernel(site);
           tile.params = std::move(k.params);
           TileTime time{k.compute_cycles, 0, 0};
-          for (const Transfer& t : tile.dma_in) time.dma_in += transfer_cycles(dma, t);
-          for (const Transfer& t : tile.dma_out) time.dma_out += transfer_cycles(dma, t);
+          for (const Transfer& t : tile.dma_in) time.dma_in += transfer_cycles(target_.l2_l1, t);
+          for (const Transfer& t : tile.dma_out) time.dma_out += transfer_cycles(target_.l2_l1, t);
           tile.time = time;
           times.push_back(time);
           result.compute_cycles += time.compute;

@@ -30,12 +30,18 @@ class TilingEngine final : public CandidateEvaluator {
 
  private:
   struct Layout;
+  struct TileIndex;
+  struct Residency;
   std::optional<Layout> lay_out(const TileCandidate& c);
   void build_tiles(const Layout& l, bool keep, LayerTiling& result) const;
+  // Each appends its buffers (and transfers, when not resident) to `tile`.
+  void add_inputs(const Layout& l, const TileIndex& at, Residency& r, Tile& tile) const;
+  void add_constants(const Layout& l, const TileIndex& at, Residency& r, Tile& tile) const;
+  void add_output(const Layout& l, const TileIndex& at, Residency& r, Tile& tile) const;
 
   const ir::Op& op_;
   const Target& target_;
-  const LayerPlacement& placement_;
+  const LayerPlacement placement_;  // a copy: callers may pass a temporary
   OpContext ctx_;
   std::unique_ptr<OpDescriptor> desc_;
   std::vector<ActivationView> inputs_;

@@ -3,8 +3,9 @@
 // L1 layout of every (double-buffered) buffer and the DMA transfers of every
 // tile.
 //
-// It is three parts, so that an op or a search strategy is added in one place
-// (src/tiling/):
+// It is three parts (src/tiling/), because new ops and a second search
+// strategy are what the tiler gains next: an op is one descriptor file and
+// one entry of descriptor_table.cpp, a policy touches neither.
 // - an op descriptor per op family (conv2d, conv2d_maxpool, pool, add,
 //   linear) states what only the op knows: which dimensions it tiles and in
 //   what multiples, the input extent of an output range (halo, stride,
