@@ -1,7 +1,6 @@
 // White-box tests of the tiler's parts (compiler/backend/src/tiling): the
 // descriptors' input extents, the op table, the candidate space, and a
 // policy written here plugging into tile_layer() with a valid result.
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -34,6 +34,7 @@ class Conv2dDescriptor final : public OpDescriptor {
     return kernels::conv2d_candidates(p_, target().cores);
   }
 
+  // Dilation 1 (Window's default) until Conv2dParams carries one.
   Extent input_extent(Axis axis, Span out) const override {
     const ir::Tensor& in = in_tensor();
     return axis == Axis::rows ? window_extent(out, {p_.k_h, p_.stride_h, p_.pad_top}, in.shape.h)
