@@ -66,15 +66,9 @@ uint64_t elems_bytes(uint64_t elements, DType t) {
 }
 
 OpKind op_kind(fb::OpType t, const Where& w) {
-  switch (t) {
-    case fb::OpType::conv2d: return OpKind::conv2d;
-    case fb::OpType::maxpool: return OpKind::maxpool;
-    case fb::OpType::avgpool: return OpKind::avgpool;
-    case fb::OpType::add: return OpKind::add;
-    case fb::OpType::linear: return OpKind::linear;
-    case fb::OpType::conv2d_maxpool: return OpKind::conv2d_maxpool;
-  }
-  bad(w, "unknown op type {}", static_cast<int>(t));
+  if (static_cast<uint8_t>(t) > static_cast<uint8_t>(fb::OpType::MAX))
+    bad(w, "unknown op type {}", static_cast<int>(t));
+  return plan_params::to_kernel(t);
 }
 
 // The params union as kernel params, checked against the op and validated.
@@ -143,9 +137,20 @@ KernelParams read_params(fb::OpParams type, const void* value, OpKind op, const 
   bad(w, "{}: params type {} does not match the node's op", what, static_cast<int>(type));
 }
 
+// Bytes [begin, end) a transfer touches at `level` (one of its two sides).
+std::pair<uint64_t, uint64_t> extent_at(const DmaTransfer& x, MemLevel level) {
+  const bool dst = x.dst_level == level;
+  const uint64_t base = dst ? x.dst_offset : x.src_offset;
+  const uint64_t s1 = dst ? x.dst_stride_1 : x.src_stride_1;
+  const uint64_t s2 = dst ? x.dst_stride_2 : x.src_stride_2;
+  return {base,
+          base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes};
+}
+
+// `l2_data`: the L2 bytes the plan may use (the rest is reserved).
 DmaTransfer checked_transfer(const fb::DmaTransfer* f, MemLevel src, MemLevel dst,
-                             const Memories& mem, const Where& w, const char* what,
-                             std::size_t index) {
+                             const Memories& mem, uint64_t l2_data, const Where& w,
+                             const char* what, std::size_t index) {
   if (f == nullptr) bad(w, "{}[{}] missing", what, index);
   const DmaTransfer t = plan::from_fb(*f);
   if (t.src_level != src || t.dst_level != dst) {
@@ -156,6 +161,11 @@ DmaTransfer checked_transfer(const fb::DmaTransfer* f, MemLevel src, MemLevel ds
     validate_transfer(mem, t);
   } catch (const Error& e) {
     bad(w, "{}[{}]: {}", what, index, e.what());
+  }
+  // validate_transfer() proved the extent lies inside L2: no overflow here.
+  if (const auto [begin, end] = extent_at(t, MemLevel::l2); end > l2_data) {
+    bad(w, "{}[{}]: L2 bytes [{}, {}) outside L2's data area ({} of {} bytes)", what, index, begin,
+        end, l2_data, mem.size_bytes(MemLevel::l2));
   }
   return t;
 }
@@ -213,17 +223,6 @@ int out_channels(const KernelParams& params) {
           return p.out_features;
       },
       params);
-}
-
-uint64_t params_macs(const KernelParams& params) {
-  if (const auto* c = std::get_if<kernels::Conv2dParams>(&params))
-    return static_cast<uint64_t>(c->macs());
-  if (const auto* f = std::get_if<kernels::Conv2dMaxpoolParams>(&params))
-    return static_cast<uint64_t>(f->macs());
-  if (const auto* l = std::get_if<kernels::LinearParams>(&params)) {
-    return uint64_t(l->in_features) * l->out_features;
-  }
-  return 0;
 }
 
 // The kernel must exist, run `op`, and for convolutions support `params`.
@@ -365,9 +364,13 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
     bad(w, "segment.level_offset {} + {} bytes outside {} ({} bytes)", g.level_offset, g.bytes,
         mem_level_name(g.level), mem.size_bytes(g.level));
   }
-  if (!inside(g.exec_l2_offset, g.bytes, mem.size_bytes(MemLevel::l2))) {
-    bad(w, "segment.exec_l2_offset {} + {} bytes outside L2 ({} bytes)", g.exec_l2_offset, g.bytes,
-        mem.size_bytes(MemLevel::l2));
+  if (g.level == MemLevel::l2 && !inside(g.level_offset, g.bytes, bp.l2_data_bytes)) {
+    bad(w, "segment.level_offset {} + {} bytes outside L2's data area ({} of {} bytes)",
+        g.level_offset, g.bytes, bp.l2_data_bytes, bp.arenas.l2_bytes);
+  }
+  if (!inside(g.exec_l2_offset, g.bytes, bp.l2_data_bytes)) {
+    bad(w, "segment.exec_l2_offset {} + {} bytes outside L2's data area ({} of {} bytes)",
+        g.exec_l2_offset, g.bytes, bp.l2_data_bytes, bp.arenas.l2_bytes);
   }
   if (g.exec_l2_offset % 8 != 0)
     bad(w, "segment.exec_l2_offset {} is not 8-byte aligned", g.exec_l2_offset);
@@ -376,7 +379,7 @@ void bind_segment(BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memor
   }
 }
 
-void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const BindOptions& options,
+void bind_tile(const BoundPlan& bp, BoundNode& node, const fb::Tile& f, const Memories& mem,
                const Where& w) {
   BoundTile t;
   t.params = read_params(f.params_type(), f.params(), node.op, w, "params");
@@ -408,7 +411,7 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
       bad(w, "params kernel sizes, strides, input channels or copies differ from the node's");
     }
   }
-  t.macs = params_macs(t.params);
+  t.macs = static_cast<uint64_t>(kernels::params_macs(t.params));
 
   if (const auto* bufs = f.buffers()) {
     for (flatbuffers::uoffset_t i = 0; i < bufs->size(); ++i) {
@@ -420,10 +423,10 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
       if (dst.present)
         bad(w, "buffers[{}]: second {} buffer", i, buffer_kind_name(BufferKind(kind)));
       dst = {true, b->offset(), b->bytes(), b->bytes_per_core()};
-      if (!inside(b->offset(), b->bytes(), mem.size_bytes(MemLevel::l1))) {
-        bad(w, "buffers[{}] ({}): offset {} + {} bytes outside L1 ({} bytes)", i,
-            buffer_kind_name(BufferKind(kind)), b->offset(), b->bytes(),
-            mem.size_bytes(MemLevel::l1));
+      if (!inside(b->offset(), b->bytes(), bp.l1_budget_bytes)) {
+        bad(w, "buffers[{}] ({}): offset {} + {} bytes outside L1's tile budget ({} of {} bytes)",
+            i, buffer_kind_name(BufferKind(kind)), b->offset(), b->bytes(), bp.l1_budget_bytes,
+            bp.arenas.l1_bytes);
       }
     }
   }
@@ -463,9 +466,10 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
         bad(w, "im2col buffer gives {} bytes per core, the kernel needs {}", b.bytes_per_core,
             scratch);
       }
-      if (uint64_t(b.bytes_per_core) * options.cores > b.bytes) {
-        bad(w, "im2col buffer of {} bytes holds fewer than {} cores x {} bytes", b.bytes,
-            options.cores, b.bytes_per_core);
+      // Sized for the plan's cores: any core count the executor may run fits.
+      if (uint64_t(b.bytes_per_core) * bp.target_cores > b.bytes) {
+        bad(w, "im2col buffer of {} bytes holds fewer than the target's {} cores x {} bytes",
+            b.bytes, bp.target_cores, b.bytes_per_core);
       }
       if (b.bytes_per_core % 4 != 0)
         bad(w, "im2col bytes_per_core {} is not a multiple of 4", b.bytes_per_core);
@@ -482,14 +486,9 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
 
   // L1 side of every transfer inside one of this tile's buffers, so that no
   // copy can touch bytes the tile does not own (checked mode guards them).
-  const auto check_l1_side = [&](const DmaTransfer& x, bool destination, const char* what,
-                                 std::size_t i) {
-    const uint64_t base = destination ? x.dst_offset : x.src_offset;
-    const uint64_t s1 = destination ? x.dst_stride_1 : x.src_stride_1;
-    const uint64_t s2 = destination ? x.dst_stride_2 : x.src_stride_2;
+  const auto check_l1_side = [&](const DmaTransfer& x, const char* what, std::size_t i) {
     // validate_transfer() proved the extent lies inside L1: no overflow here.
-    const uint64_t end =
-        base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes;
+    const auto [base, end] = extent_at(x, MemLevel::l1);
     for (const BoundBuffer& b : t.buffers) {
       if (b.present && base >= b.offset && end <= uint64_t{b.offset} + b.bytes) return;
     }
@@ -499,32 +498,22 @@ void bind_tile(BoundNode& node, const fb::Tile& f, const Memories& mem, const Bi
   t.dma_in_begin = static_cast<uint32_t>(node.tile_transfers.size());
   if (const auto* v = f.dma_in()) {
     for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-      node.tile_transfers.push_back(
-          checked_transfer(v->Get(i), MemLevel::l2, MemLevel::l1, mem, w, "dma_in", i));
-      check_l1_side(node.tile_transfers.back(), true, "dma_in", i);
+      node.tile_transfers.push_back(checked_transfer(v->Get(i), MemLevel::l2, MemLevel::l1, mem,
+                                                     bp.l2_data_bytes, w, "dma_in", i));
+      check_l1_side(node.tile_transfers.back(), "dma_in", i);
     }
   }
   t.dma_in_count = static_cast<uint32_t>(node.tile_transfers.size()) - t.dma_in_begin;
   t.dma_out_begin = static_cast<uint32_t>(node.tile_transfers.size());
   if (const auto* v = f.dma_out()) {
     for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-      node.tile_transfers.push_back(
-          checked_transfer(v->Get(i), MemLevel::l1, MemLevel::l2, mem, w, "dma_out", i));
-      check_l1_side(node.tile_transfers.back(), false, "dma_out", i);
+      node.tile_transfers.push_back(checked_transfer(v->Get(i), MemLevel::l1, MemLevel::l2, mem,
+                                                     bp.l2_data_bytes, w, "dma_out", i));
+      check_l1_side(node.tile_transfers.back(), "dma_out", i);
     }
   }
   t.dma_out_count = static_cast<uint32_t>(node.tile_transfers.size()) - t.dma_out_begin;
   node.tiles.push_back(t);
-}
-
-// L1 bytes [begin, end) a transfer touches on its L1 side.
-std::pair<uint64_t, uint64_t> l1_extent(const DmaTransfer& x) {
-  const bool l1_dst = x.dst_level == MemLevel::l1;
-  const uint64_t base = l1_dst ? x.dst_offset : x.src_offset;
-  const uint64_t s1 = l1_dst ? x.dst_stride_1 : x.src_stride_1;
-  const uint64_t s2 = l1_dst ? x.dst_stride_2 : x.src_stride_2;
-  return {base,
-          base + (uint64_t{x.count_2} - 1) * s2 + (uint64_t{x.count_1} - 1) * s1 + x.inner_bytes};
 }
 
 bool touches(const BoundBuffer& b, std::pair<uint64_t, uint64_t> r) {
@@ -537,7 +526,7 @@ void schedule_tiles(BoundNode& node) {
     BoundTile& t = node.tiles[i];
     const BoundTile& prev = node.tiles[i - 1];
     for (uint32_t k = 0; k < t.dma_in_count && t.dma_in_early; ++k) {
-      const auto r = l1_extent(node.tile_transfers[t.dma_in_begin + k]);
+      const auto r = extent_at(node.tile_transfers[t.dma_in_begin + k], MemLevel::l1);
       for (const BoundBuffer& b : prev.buffers) t.dma_in_early = t.dma_in_early && !touches(b, r);
     }
     const BoundBuffer& prev_out = prev.buffer(BufferKind::output);
@@ -569,6 +558,18 @@ ArenaSizes plan_arena_sizes(const LoadedPlan& plan) {
   return ArenaSizes{t->l1_bytes(), t->l2_bytes(), t->l3_bytes()};
 }
 
+int plan_target_cores(const LoadedPlan& plan) {
+  const fb::Plan& p = *plan.plan();
+  const fb::Target* t = p.target();
+  const std::string model = p.model_name() ? p.model_name()->str() : "";
+  if (t == nullptr) fail(ErrorCode::invalid_plan, "plan '{}': target missing", model);
+  if (t->cores() < 1 || t->cores() > kMaxTargetCores) {
+    fail(ErrorCode::invalid_plan, "plan '{}': target.cores is {}, expected 1..{}", model,
+         t->cores(), kMaxTargetCores);
+  }
+  return t->cores();
+}
+
 BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Memories& mem) {
   const fb::Plan& p = *plan.plan();
   BoundPlan bp;
@@ -581,7 +582,20 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
       mem.size_bytes(MemLevel::l3) != bp.arenas.l3_bytes) {
     fail(ErrorCode::internal, "bind: memories are not of the plan's target sizes");
   }
-  bp.target_cores = p.target()->cores();
+  // The plan's own contract (plan.fbs): tiles in L1's budget, data in L2
+  // minus its reserved part, and the cores its im2col scratch is sized for.
+  const fb::Target& target = *p.target();
+  bp.target_cores = plan_target_cores(plan);
+  if (target.l1_budget_bytes() == 0 || target.l1_budget_bytes() > bp.arenas.l1_bytes) {
+    bad(top, "target.l1_budget_bytes is {}, expected 1..target.l1_bytes ({})",
+        target.l1_budget_bytes(), bp.arenas.l1_bytes);
+  }
+  bp.l1_budget_bytes = target.l1_budget_bytes();
+  if (target.l2_reserved_bytes() >= bp.arenas.l2_bytes) {
+    bad(top, "target.l2_reserved_bytes is {}, expected less than target.l2_bytes ({})",
+        target.l2_reserved_bytes(), bp.arenas.l2_bytes);
+  }
+  bp.l2_data_bytes = static_cast<uint32_t>(bp.arenas.l2_bytes - target.l2_reserved_bytes());
   if (options.cores < 1 || options.cores > bp.target_cores) {
     fail(ErrorCode::invalid_config,
          "plan '{}': {} cores requested, the plan was compiled for 1..{}", bp.model_name,
@@ -623,9 +637,9 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     if (need != t.bytes)
       bad(top, "tensor {} '{}': {} bytes, its shape needs {}", i, t.name, t.bytes, need);
     if (f->level() != fb::MemLevel::l2) bad(top, "tensor {} '{}': level is not L2", i, t.name);
-    if (!inside(t.offset, t.bytes, bp.arenas.l2_bytes)) {
-      bad(top, "tensor {} '{}': offset {} + {} bytes outside L2 ({} bytes)", i, t.name, t.offset,
-          t.bytes, bp.arenas.l2_bytes);
+    if (!inside(t.offset, t.bytes, bp.l2_data_bytes)) {
+      bad(top, "tensor {} '{}': offset {} + {} bytes outside L2's data area ({} of {} bytes)", i,
+          t.name, t.offset, t.bytes, bp.l2_data_bytes, bp.arenas.l2_bytes);
     }
     if (t.offset % 4 != 0)
       bad(top, "tensor {} '{}': offset {} is not 4-byte aligned", i, t.name, t.offset);
@@ -699,8 +713,8 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     bind_segment(bp, node, *f, mem, w);
     if (const auto* v = f->l3_prefetch()) {
       for (flatbuffers::uoffset_t i = 0; i < v->size(); ++i) {
-        node.l3_prefetch.push_back(
-            checked_transfer(v->Get(i), MemLevel::l3, MemLevel::l2, mem, w, "l3_prefetch", i));
+        node.l3_prefetch.push_back(checked_transfer(v->Get(i), MemLevel::l3, MemLevel::l2, mem,
+                                                    bp.l2_data_bytes, w, "l3_prefetch", i));
       }
     }
     if (!node.l3_prefetch.empty() &&
@@ -712,7 +726,7 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     for (flatbuffers::uoffset_t ti = 0; ti < f->tiles()->size(); ++ti) {
       w.tile = static_cast<int>(ti);
       if (f->tiles()->Get(ti) == nullptr) bad(w, "missing");
-      bind_tile(node, *f->tiles()->Get(ti), mem, options, w);
+      bind_tile(bp, node, *f->tiles()->Get(ti), mem, w);
     }
     schedule_tiles(node);
     bp.nodes.push_back(std::move(node));

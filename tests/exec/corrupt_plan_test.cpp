@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "exec_support.h"
+#include "expect_error.h"
 #include "random_net.h"
 #include "wren/base/error.h"
 
@@ -251,6 +252,113 @@ TEST(CorruptPlans, FusedConvPoolTilesMustMatchTheirNode) {
 TEST(CorruptPlans, HugeTargetArenaIsRefused) {
   expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }),
                       "l3_bytes");
+}
+
+// The plan's own contract (plan.fbs), not only the arenas: tiles inside its
+// L1 budget, data outside L2's reserved part, the cores it was sized for.
+TEST(CorruptPlans, TilesBeyondThePlansL1Budget) {
+  // The case: a plan claiming a 1000-byte budget with larger tiles.
+  expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l1_budget_bytes = 1000; }),
+                      "outside L1's tile budget (1000 of 64000 bytes)");
+}
+
+TEST(CorruptPlans, L1BudgetMustBeInsideL1) {
+  for (uint32_t budget : {0u, 64001u}) {
+    expect_invalid_plan(
+        edited(small_plan(), [budget](fb::PlanT& p) { p.target->l1_budget_bytes = budget; }),
+        fmt::format("target.l1_budget_bytes is {}, expected 1..target.l1_bytes (64000)", budget));
+  }
+}
+
+// The end of the highest tensor in L2.
+uint32_t tensors_end(const fb::PlanT& p) {
+  uint32_t end = 0;
+  for (const auto& t : p.tensors) end = std::max(end, t->offset + t->bytes);
+  return end;
+}
+
+TEST(CorruptPlans, TensorInL2sReservedPart) {
+  expect_invalid_plan(edited(small_plan(),
+                             [](fb::PlanT& p) {
+                               p.target->l2_reserved_bytes =
+                                   p.target->l2_bytes - tensors_end(p) + 4;
+                             }),
+                      "outside L2's data area");
+}
+
+TEST(CorruptPlans, SegmentInL2sReservedPart) {
+  expect_invalid_plan(
+      edited(small_plan(),
+             [](fb::PlanT& p) {
+               const uint32_t data = p.target->l2_bytes - p.target->l2_reserved_bytes;
+               for (auto& n : p.nodes) {
+                 if (n->segment && n->segment->level == fb::MemLevel::l2 && n->segment->bytes > 8) {
+                   n->segment->exec_l2_offset = data - 8;
+                   n->segment->level_offset = data - 8;
+                   return;
+                 }
+               }
+             }),
+      "bytes outside L2's data area");
+}
+
+TEST(CorruptPlans, DmaIntoL2sReservedPart) {
+  const std::vector<uint8_t> plan = small_plan();
+  ASSERT_GT(load_plan_bytes(plan, "p").plan()->target()->l2_reserved_bytes(), 64u);
+  expect_invalid_plan(edited(plan,
+                             [](fb::PlanT& p) {
+                               const uint32_t data =
+                                   p.target->l2_bytes - p.target->l2_reserved_bytes;
+                               auto& t = p.nodes[0]->tiles[0]->dma_out[0];
+                               t = fb::DmaTransfer(t.src_level(), t.src_offset(), t.dst_level(),
+                                                   data, 1, 1, t.src_stride_1(), t.dst_stride_1(),
+                                                   1, t.src_stride_2(), t.dst_stride_2());
+                             }),
+                      "dma_out[0]: L2 bytes [");
+}
+
+TEST(CorruptPlans, L2ReservedMustLeaveADataArea) {
+  expect_invalid_plan(
+      edited(small_plan(), [](fb::PlanT& p) { p.target->l2_reserved_bytes = p.target->l2_bytes; }),
+      "target.l2_reserved_bytes is 524288, expected less than target.l2_bytes (524288)");
+}
+
+TEST(CorruptPlans, TargetCoresMustBeOneToEight) {
+  for (int cores : {0, -1, 9}) {
+    expect_invalid_plan(edited(small_plan(), [cores](fb::PlanT& p) { p.target->cores = cores; }),
+                        fmt::format("target.cores is {}, expected 1..8", cores));
+  }
+}
+
+TEST(CorruptPlans, Im2colMustHoldEveryTargetCore) {
+  // A first layer that is a convolution with im2col scratch.
+  std::vector<uint8_t> plan;
+  for (uint32_t seed = 1; plan.empty() && seed < 200; ++seed) {
+    const ir::Graph g = RandomNetBuilder(seed).build();
+    std::vector<uint8_t> bytes = compile(g, 4000);
+    for (const auto& b : load_plan_bytes(bytes, "p").unpack()->nodes[0]->tiles[0]->buffers)
+      if (b->kind == fb::BufferKind::im2col && b->bytes_per_core > 0) plan = bytes;
+  }
+  ASSERT_FALSE(plan.empty());
+  // Room for the 2 cores try_run() emulates, not for the plan's 8.
+  expect_invalid_plan(edited(plan,
+                             [](fb::PlanT& p) {
+                               for (auto& b : p.nodes[0]->tiles[0]->buffers)
+                                 if (b->kind == fb::BufferKind::im2col)
+                                   b->bytes = 2 * b->bytes_per_core;
+                             }),
+                      "holds fewer than the target's 8 cores");
+}
+
+TEST(CorruptPlans, MoreCoresThanThePlansAreAConfigError) {
+  const std::vector<uint8_t> plan = edited(small_plan(), [](fb::PlanT& p) { p.target->cores = 1; });
+  EXPECT_FALSE(try_run(plan, ExecMode::fast).has_value()) << "fast mode forks no cluster";
+  test::expect_error(
+      [&] {
+        runtime::Executor ex(load_plan_bytes(plan, "p"),
+                             ExecOptions{.mode = ExecMode::emulate, .cores = 2});
+      },
+      ErrorCode::invalid_config, "2 cores requested, the plan was compiled for 1..1");
 }
 
 TEST(CorruptPlans, InvalidTileParams) {

@@ -8,5 +8,6 @@ wren_add_test(wren_kernels_tests
   select_test.cpp
   validate_test.cpp
   host_conv2d_test.cpp
-  isa_test.cpp)
+  isa_test.cpp
+  kernel_call_test.cpp)
 target_link_libraries(wren_kernels_tests PRIVATE wren_kernels Threads::Threads)

@@ -61,7 +61,7 @@ void run_bench(const BenchOptions& o) {
     nlohmann::json j{{"plan", o.plan},
                      {"model", ex.plan().model_name},
                      {"mode", runtime::exec_mode_name(options.mode)},
-                     {"cores", options.cores},
+                     {"cores", ex.options().cores},
                      {"threads", o.exec.threads},
                      {"isa", kernels::host::isa_name(ex.isa())},
                      {"iterations", o.iterations},
@@ -75,7 +75,7 @@ void run_bench(const BenchOptions& o) {
              ex.plan().model_name, runtime::exec_mode_name(options.mode),
              options.mode == runtime::ExecMode::fast
                  ? fmt::format(", {}", kernels::host::isa_name(ex.isa()))
-                 : fmt::format(", {} cores", options.cores),
+                 : fmt::format(", {} cores", ex.options().cores),
              median, ms.front(), o.iterations, o.warmup);
 }
 

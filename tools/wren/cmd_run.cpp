@@ -163,7 +163,7 @@ void run_plan(const RunOptions& o) {
   }
   if (o.format != "text") fail(ErrorCode::usage, "--format {}: expected text or json", o.format);
   fmt::print("{}: {} mode", plan.model_name, runtime::exec_mode_name(options.mode));
-  if (options.mode == runtime::ExecMode::emulate) fmt::print(", {} cores", options.cores);
+  if (options.mode == runtime::ExecMode::emulate) fmt::print(", {} cores", ex.options().cores);
   fmt::print("\noutputs: {}\n", fmt::join(r.outputs, " "));
   if (decodable) {
     fmt::print("steering: {:.4f} (raw {} x quantum {})\n", decoded.steering,

@@ -9,8 +9,10 @@ namespace wren::cli {
 
 void add_exec_options(CLI::App* cmd, ExecCliOptions& o, const std::string& mode_help) {
   cmd->add_option("--mode", o.mode, mode_help);
-  cmd->add_option("--cores", o.cores, "emulated cluster cores (emulate, 1..8)");
-  cmd->add_option("--threads", o.threads, "host threads (default: all, at most 8)");
+  cmd->add_option("--cores", o.cores,
+                  "emulated cluster cores (emulate; default: the plan's target cores)");
+  cmd->add_option("--threads", o.threads,
+                  "host threads (default: all, at most the plan's target cores)");
 }
 
 runtime::ExecOptions exec_options(const ExecCliOptions& o) {

@@ -14,8 +14,8 @@ namespace wren::cli {
 
 struct ExecCliOptions {
   std::string mode;  // default chosen by the subcommand
-  int cores = 8;
-  int threads = 0;
+  int cores = 0;     // 0: the plan's target cores
+  int threads = 0;   // 0: min(cores, hardware threads)
 };
 
 // Adds --mode (described by `mode_help`), --cores and --threads.

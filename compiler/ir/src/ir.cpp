@@ -31,13 +31,7 @@ const char* op_type_name(OpType t) {
 }
 
 long long Op::macs() const {
-  switch (type) {
-    case OpType::conv2d: return conv().macs();
-    case OpType::conv2d_maxpool: return conv_pool().macs();
-    case OpType::linear:
-      return static_cast<long long>(linear().in_features) * linear().out_features;
-    default: return 0;
-  }
+  return kernels::params_macs(params);
 }
 
 long long Graph::macs() const {

@@ -30,6 +30,9 @@ struct AddParams {
   DType in1_type = DType::u8, in2_type = DType::u8, out_type = DType::u8;  // 8-bit types
   AddRequant in1{}, in2{}, out{};
   int32_t lo = 0, hi = 255;
+
+  // The requantizing multiplies are not counted as MACs (0, as every report says).
+  long long macs() const { return 0; }
 };
 
 std::string validate_add(const AddParams& p);

@@ -15,6 +15,8 @@ struct LinearParams {
   int out_features = 0;
   DType in_type = DType::u8;    // u8 or i8
   DType out_type = DType::i32;  // i32 (raw), or u8 / i8 (requantized)
+
+  long long macs() const { return static_cast<long long>(in_features) * out_features; }
 };
 
 struct LinearData {

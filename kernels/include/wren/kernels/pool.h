@@ -20,6 +20,9 @@ struct Pool2dParams {
   int pad_top = 0, pad_left = 0, pad_bottom = 0, pad_right = 0;
   DType in_type = DType::u8;   // u8 or i8
   DType out_type = DType::u8;  // max pool: equal to in_type
+
+  // Pooling multiplies nothing: 0, as every MAC count of wren reports it.
+  long long macs() const { return 0; }
 };
 
 std::string validate_pool2d(const Pool2dParams& p);

@@ -1,6 +1,6 @@
 // The plan executor: load + verify, bind, run — the TFLite Micro phases.
 //
-//   Executor ex(load_plan_file("net.wplan"), {.mode = ExecMode::emulate, .cores = 8});
+//   Executor ex(load_plan_file("net.wplan"), {.mode = ExecMode::emulate});  // the plan's cores
 //   const RunResult& r = ex.run(input_bytes);   // r.outputs: the network's int32 outputs
 //
 // Phases:
@@ -33,6 +33,8 @@
 //   per layer across `host_threads` threads; dense convolutions use
 //   kernels::host (AVX-512 VNNI / AVX2 / portable, best the CPU has), the
 //   rest the plan's cluster kernel.
+// Both modes run the entries of a kernel table built at construction
+// (kernel_table.h: a call per tile, or one or two per layer).
 // In both modes a kernel call with little work (under ~128k MAC or the
 // equivalent) runs all its core ids on the calling thread: waking another
 // host thread would cost more than it saves. Results do not change.
@@ -56,6 +58,7 @@
 #include "wren/runtime/cluster_team.h"
 #include "wren/runtime/dma.h"
 #include "wren/runtime/dma_counters.h"
+#include "wren/runtime/kernel_table.h"
 #include "wren/runtime/memory.h"
 #include "wren/runtime/plan_binding.h"
 #include "wren/schema/plan_reader.h"
@@ -68,8 +71,12 @@ std::optional<ExecMode> exec_mode_from_name(const std::string& name);
 
 struct ExecOptions {
   ExecMode mode = ExecMode::emulate;
-  int cores = 8;         // emulated cluster cores (emulate), 1..the plan's target cores
-  int host_threads = 0;  // host threads running them; 0 = min(cores or 8, hardware threads)
+  // Emulated cluster cores (emulate), 1..the plan's target cores; 0 = the
+  // plan's target cores (Executor::options() holds the value used).
+  int cores = 0;
+  // Host threads running them; 0 = min(cores, hardware threads) (fast: the
+  // plan's target cores in place of `cores`).
+  int host_threads = 0;
   bool checked = false;  // poison + guard zones (emulate)
   uint32_t poison_seed = Memories::kDefaultPoisonSeed;
   bool keep_layer_outputs = false;  // RunResult::layers holds every node's output
@@ -126,11 +133,8 @@ class Executor {
   kernels::host::Isa isa() const { return isa_; }
 
  private:
-  struct FastNode;
-
   void run_emulate();
   void run_fast();
-  void run_tile(const BoundNode& node, std::size_t node_index, std::size_t tile_index);
   void guard_tile(const BoundNode& node, std::size_t tile_index, bool next_in_flight);
   void collect(std::size_t node_index);
 
@@ -141,11 +145,11 @@ class Executor {
   kernels::host::Isa isa_ = kernels::host::Isa::portable;
   std::unique_ptr<ClusterTeam> team_;
   std::unique_ptr<DmaEngine> dma_;
-  std::vector<FastNode> fast_;
-  std::vector<std::byte> fast_scratch_;  // fast mode: per-thread scratch
-  std::size_t fast_scratch_per_thread_ = 0;
+  KernelTable kernels_;
+  std::vector<kernels::host::PackedConv2d> packed_;  // fast: the table's prepared weights
+  std::vector<std::byte> host_;                      // fast: Space::host (scratch, conv maps)
+  SpaceBases bases_{};
   std::vector<BufferRange> live_;  // checked mode: guard() argument, reserved at bind
-  std::byte* l1_ = nullptr;
   std::byte* l2_ = nullptr;
   RunResult result_;
 };

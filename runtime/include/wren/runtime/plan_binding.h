@@ -7,7 +7,10 @@
 //
 // What bind_plan() proves (anything else is a one-line Error(invalid_plan)
 // naming the node, tile and field):
-// - every tensor lies inside L2 and has the bytes its shape and dtype need;
+// - the plan's own contract (plan.fbs): target.cores is 1..8, every tile
+//   buffer lies inside target.l1_budget_bytes, every tensor, L2 segment and
+//   L2 side of a transfer inside the data area of l2_bytes - l2_reserved_bytes;
+// - every tensor has the bytes its shape and dtype need;
 //   every node's inputs/output are tensors whose shapes match its params;
 // - every kernel id is in kernels::kKernelTable, runs the node's op, and (for
 //   convolutions) supports the node's and each tile's params;
@@ -16,10 +19,10 @@
 // - every parameter segment lies inside the weights blob, its parts inside
 //   the segment, its copy inside its level and its execution copy inside L2,
 //   and its requantization passes kernels::validate_requant;
-// - every tile buffer lies inside L1 (64-bit arithmetic), is aligned for its
-//   element type, does not overlap the tile's other buffers, and has at least
-//   the bytes the tile params need (im2col: bytes_per_core >= the kernel's
-//   scratch size for the tile, for every core the executor will run);
+// - every tile buffer (64-bit arithmetic) is aligned for its element type,
+//   does not overlap the tile's other buffers, and has at least the bytes
+//   the tile params need (im2col: bytes_per_core >= the kernel's scratch
+//   size for the tile, for each of the target's cores);
 // - every DMA transfer is non-empty, goes the planned direction
 //   (tile in: L2 -> L1, tile out: L1 -> L2, prefetch: L3 -> L2) and lies
 //   inside both arenas (runtime::validate_transfer).
@@ -35,6 +38,7 @@
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/conv2d_maxpool.h"
+#include "wren/kernels/kernel_call.h"
 #include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
@@ -44,8 +48,7 @@
 
 namespace wren::runtime {
 
-using KernelParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
-                                  kernels::LinearParams, kernels::Conv2dMaxpoolParams>;
+using kernels::KernelParams;
 
 using plan::buffer_kind_name;
 using plan::BufferKind;
@@ -130,14 +133,18 @@ struct BoundNode {
 };
 
 struct BindOptions {
-  int cores = 8;  // emulated cores the executor will fork (<= the target's cores)
+  int cores = 8;  // emulated cores the executor will fork (1..the target's cores)
 };
+
+inline constexpr int kMaxTargetCores = 8;
 
 struct BoundPlan {
   std::string model_name;
   std::string dialect;
   ArenaSizes arenas;  // the target's L1, L2, L3 sizes
   int target_cores = 0;
+  uint32_t l1_budget_bytes = 0;  // tile buffers lie in [0, this)
+  uint32_t l2_data_bytes = 0;    // L2 minus its reserved part: tensors and segments in [0, this)
   std::vector<BoundTensor> tensors;
   std::vector<BoundNode> nodes;
   int input = -1;
@@ -150,6 +157,10 @@ struct BoundPlan {
 // The target's arena sizes, bounded so that a corrupt plan cannot make the
 // host allocate gigabytes (L1 <= 16 MiB, L2 <= 64 MiB, L3 <= 256 MiB).
 ArenaSizes plan_arena_sizes(const LoadedPlan& plan);
+
+// The target's cores, 1..kMaxTargetCores (Error(invalid_plan) otherwise):
+// what an executor runs when not told otherwise.
+int plan_target_cores(const LoadedPlan& plan);
 
 // `memories` must have plan_arena_sizes(plan); transfers are checked against it.
 BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Memories& memories);

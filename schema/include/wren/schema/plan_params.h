@@ -5,11 +5,40 @@
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/conv2d_maxpool.h"
+#include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 #include "wren/schema/plan_generated.h"
 
 namespace wren::plan_params {
+
+// The plan's enums carry kernels' values: the compiler and the binder
+// convert them with a static_cast.
+constexpr bool same_op(fb::OpType f, kernels::OpKind k) {
+  return static_cast<int>(f) == static_cast<int>(k);
+}
+static_assert(same_op(fb::OpType::conv2d, kernels::OpKind::conv2d) &&
+                  same_op(fb::OpType::maxpool, kernels::OpKind::maxpool) &&
+                  same_op(fb::OpType::avgpool, kernels::OpKind::avgpool) &&
+                  same_op(fb::OpType::add, kernels::OpKind::add) &&
+                  same_op(fb::OpType::linear, kernels::OpKind::linear) &&
+                  same_op(fb::OpType::conv2d_maxpool, kernels::OpKind::conv2d_maxpool),
+              "fb::OpType and kernels::OpKind must agree value by value");
+static_assert(static_cast<int>(fb::OpType::MAX) ==
+                  static_cast<int>(kernels::OpKind::conv2d_maxpool),
+              "an op in plan.fbs without its kernels::OpKind (or the reverse)");
+static_assert(static_cast<int>(fb::DType::u8) == static_cast<int>(kernels::DType::u8) &&
+                  static_cast<int>(fb::DType::i8) == static_cast<int>(kernels::DType::i8) &&
+                  static_cast<int>(fb::DType::i32) == static_cast<int>(kernels::DType::i32) &&
+                  static_cast<int>(fb::DType::MAX) == static_cast<int>(kernels::DType::i32),
+              "fb::DType and kernels::DType must agree value by value");
+
+inline kernels::OpKind to_kernel(fb::OpType t) {
+  return static_cast<kernels::OpKind>(t);
+}
+inline fb::OpType to_fb(kernels::OpKind t) {
+  return static_cast<fb::OpType>(t);
+}
 
 inline kernels::DType to_kernel(fb::DType t) {
   return static_cast<kernels::DType>(t);

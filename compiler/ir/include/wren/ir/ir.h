@@ -14,6 +14,8 @@
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/conv2d_maxpool.h"
+#include "wren/kernels/kernel_call.h"
+#include "wren/kernels/kernel_id.h"
 #include "wren/kernels/linear.h"
 #include "wren/kernels/pool.h"
 #include "wren/kernels/requant.h"
@@ -55,11 +57,12 @@ struct Tensor {
   }
 };
 
-enum class OpType { conv2d, maxpool, avgpool, add, linear, conv2d_maxpool };
+// One op identity for IR, kernels and plan (schema/plan_params.h checks
+// that fb::OpType has the same values).
+using OpType = kernels::OpKind;
 const char* op_type_name(OpType t);
 
-using OpParams = std::variant<kernels::Conv2dParams, kernels::Pool2dParams, kernels::AddParams,
-                              kernels::LinearParams, kernels::Conv2dMaxpoolParams>;
+using OpParams = kernels::KernelParams;
 
 struct Op {
   std::string name;  // layer name, as in golden files and reports
