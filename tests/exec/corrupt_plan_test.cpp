@@ -336,7 +336,8 @@ TEST(CorruptPlans, Im2colMustHoldEveryTargetCore) {
   for (uint32_t seed = 1; plan.empty() && seed < 200; ++seed) {
     const ir::Graph g = RandomNetBuilder(seed).build();
     std::vector<uint8_t> bytes = compile(g, 4000);
-    for (const auto& b : load_plan_bytes(bytes, "p").unpack()->nodes[0]->tiles[0]->buffers)
+    const auto unpacked = load_plan_bytes(bytes, "p").unpack();
+    for (const auto& b : unpacked->nodes[0]->tiles[0]->buffers)
       if (b->kind == fb::BufferKind::im2col && b->bytes_per_core > 0) plan = bytes;
   }
   ASSERT_FALSE(plan.empty());

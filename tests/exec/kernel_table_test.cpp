@@ -9,6 +9,7 @@
 
 #include "exec_support.h"
 #include "random_net.h"
+#include "wren/base/error.h"
 
 namespace wren::exec_test {
 namespace {
@@ -18,6 +19,18 @@ using runtime::Operand;
 using runtime::OperandRef;
 using runtime::Space;
 
+// At `budget`, raised until every layer fits.
+std::vector<uint8_t> compile_fitting(const ir::Graph& g, uint32_t budget) {
+  for (;;) {
+    try {
+      return compile(g, budget);
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::does_not_fit || budget >= 64000) throw;
+      budget = std::min<uint32_t>(64000, budget * 2);
+    }
+  }
+}
+
 bool inside(const OperandRef& r, uint64_t begin, uint64_t bytes) {
   return r.offset >= begin && uint64_t{r.offset} + r.bytes <= begin + bytes;
 }
@@ -25,7 +38,7 @@ bool inside(const OperandRef& r, uint64_t begin, uint64_t bytes) {
 TEST(KernelTable, EmulateHasOneEntryPerTileInsideItsBuffers) {
   for (uint32_t seed = 1; seed <= 12; ++seed) {
     SCOPED_TRACE(seed);
-    runtime::Executor ex = make_executor(compile(RandomNetBuilder(seed).build(), 3000),
+    runtime::Executor ex = make_executor(compile_fitting(RandomNetBuilder(seed).build(), 3000),
                                          runtime::ExecOptions{.cores = 2});
     const runtime::BoundPlan& plan = ex.plan();
     const runtime::KernelTable t = runtime::tile_kernel_table(plan);
@@ -50,8 +63,9 @@ TEST(KernelTable, EmulateHasOneEntryPerTileInsideItsBuffers) {
               << runtime::operand_name(static_cast<Operand>(o));
         }
         const OperandRef& scratch = c.operand(Operand::scratch);
-        if (scratch.present())
+        if (scratch.present()) {
           EXPECT_LE(uint64_t{c.scratch_per_core} * plan.target_cores, scratch.bytes);
+        }
       }
     }
   }
@@ -63,7 +77,7 @@ TEST(KernelTable, FastHasOneEntryPerLayerOnL2AndTheBlob) {
     SCOPED_TRACE(seed);
     for (const ir::Graph& g :
          {RandomNetBuilder(seed).build(), RandomNetBuilder(seed).build_first_layer()}) {
-      runtime::Executor ex = make_executor(compile(g, 3000), runtime::ExecOptions{});
+      runtime::Executor ex = make_executor(compile_fitting(g, 3000), runtime::ExecOptions{});
       const runtime::BoundPlan& plan = ex.plan();
       const runtime::LayerKernels k = runtime::layer_kernel_table(plan, kernels::Isa::portable, 3);
       ASSERT_EQ(k.table.node_begin.size(), plan.nodes.size() + 1);
@@ -89,12 +103,16 @@ TEST(KernelTable, FastHasOneEntryPerLayerOnL2AndTheBlob) {
             const OperandRef& r = c.operands[static_cast<std::size_t>(o)];
             const auto op = static_cast<Operand>(o);
             if (!r.present()) continue;
-            if (r.space == Space::l2) EXPECT_TRUE(inside(r, 0, plan.l2_data_bytes));
+            if (r.space == Space::l2) {
+              EXPECT_TRUE(inside(r, 0, plan.l2_data_bytes));
+            }
             if (r.space == Space::weights) {
               EXPECT_FALSE(runtime::operand_is_written(op)) << runtime::operand_name(op);
               EXPECT_TRUE(inside(r, 0, plan.weights.size()));
             }
-            if (r.space == Space::host) EXPECT_TRUE(inside(r, 0, k.host_bytes));
+            if (r.space == Space::host) {
+              EXPECT_TRUE(inside(r, 0, k.host_bytes));
+            }
           }
         }
       }
