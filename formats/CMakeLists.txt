@@ -5,7 +5,7 @@ if(WREN_FORMATS_SRC)
   add_library(wren_formats ${WREN_FORMATS_SRC})
   target_include_directories(wren_formats PUBLIC include)
   target_include_directories(wren_formats SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(wren_formats PUBLIC wren_base wren_perception ${OpenCV_LIBS} tomlplusplus::tomlplusplus
+  target_link_libraries(wren_formats PUBLIC wren_base wren_perception opencv_core opencv_imgcodecs tomlplusplus::tomlplusplus
                         PRIVATE wren_warnings)
 else()
   add_library(wren_formats INTERFACE)

@@ -24,8 +24,8 @@
 #include "wren/backend/target.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/frontend/import.h"
 #include "wren/runtime/executor.h"
 
@@ -80,7 +80,7 @@ int run(int argc, char** argv) {
   const wren::ir::Graph g = wren::frontend::import_onnx(model);
   const std::vector<uint8_t> plan =
       wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes;
-  const wren::ir::TensorData input = wren::frontend::input_from_golden(
+  const wren::ir::TensorData input = wren::evaluation::input_from_golden(
       wren::formats::read_dory_golden(model.parent_path() / "input.txt"), g.tensor(g.input));
 
   struct Row {

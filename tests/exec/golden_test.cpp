@@ -1,7 +1,7 @@
 // nemo-dronet and quantlab-dronet-v3 compiled at three L1 budgets and run in
 // both modes with 1, 2 and 8 emulated cores and 1, 2 and 8 host threads:
 // every layer equals DORY's golden activations, element by element.
-#include "wren/frontend/golden.h"
+#include "wren/evaluation/golden.h"
 
 #include <gtest/gtest.h>
 
@@ -33,8 +33,8 @@ Model load_model(const std::string& folder, const std::string& onnx) {
   Model m;
   const fs::path dir = find_data(fs::path("models") / folder / onnx).parent_path();
   m.graph = frontend::import_onnx(dir / onnx);
-  m.input = frontend::input_from_golden(formats::read_dory_golden(dir / "input.txt"),
-                                        m.graph.tensor(m.graph.input));
+  m.input = evaluation::input_from_golden(formats::read_dory_golden(dir / "input.txt"),
+                                          m.graph.tensor(m.graph.input));
   for (std::size_t i = 0; i < m.graph.ops.size(); ++i) {
     m.golden.push_back(formats::read_dory_golden(dir / ("out_layer" + std::to_string(i) + ".txt")));
   }
@@ -64,7 +64,7 @@ class GoldenExec : public ::testing::Test {
     int exact = 0;
     for (std::size_t i = 0; i < r.layers.size(); ++i) {
       const runtime::LayerOutput& l = r.layers[i];
-      const auto c = frontend::compare_with_golden(
+      const auto c = evaluation::compare_with_golden(
           ir::TensorData::from_values({l.h, l.w, l.c}, l.dtype, l.values), m.golden[i]);
       EXPECT_EQ(c.mismatches, 0) << "layer " << i << " " << l.name << " first at (" << c.first_h
                                  << "," << c.first_w << "," << c.first_c << ") expected "

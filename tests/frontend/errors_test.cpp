@@ -10,8 +10,8 @@
 #include "synthetic_net.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/frontend/import.h"
 
 namespace wren::test {
@@ -191,14 +191,14 @@ TEST(FrontendErrors, WrongInputSize) {
   in.file = "small-input.txt";
   in.shape = {1, 100, 100};
   in.values.assign(10000, 3.0);
-  expect_error([&] { frontend::input_from_golden(in, g.tensor(g.input)); }, ErrorCode::invalid_data,
-               {"small-input.txt", "[1, 100, 100]", "[1, 1, 200, 200]"});
+  expect_error([&] { evaluation::input_from_golden(in, g.tensor(g.input)); },
+               ErrorCode::invalid_data, {"small-input.txt", "[1, 100, 100]", "[1, 1, 200, 200]"});
   in.shape = {1, 200, 200};
   in.values.assign(40000, 300.0);
-  expect_error([&] { frontend::input_from_golden(in, g.tensor(g.input)); }, ErrorCode::invalid_data,
-               {"small-input.txt", "300", "outside u8"});
+  expect_error([&] { evaluation::input_from_golden(in, g.tensor(g.input)); },
+               ErrorCode::invalid_data, {"small-input.txt", "300", "outside u8"});
   in.values.assign(40000, 1.0);
-  EXPECT_NO_THROW(frontend::input_from_golden(in, g.tensor(g.input)));
+  EXPECT_NO_THROW(evaluation::input_from_golden(in, g.tensor(g.input)));
   // The executor refuses a tensor of another shape as well.
   expect_error(
       [&] {
@@ -216,7 +216,7 @@ TEST(FrontendErrors, GoldenFileOfWrongLength) {
       "2]),\\\n1.000,\\\n2.000,\\\n3.000,\\\n4.000,\\\n5.000,\\\n6.000,\\\n7.000,\\\n8.000,\\\n");
   const auto golden = formats::read_dory_golden(p);
   const auto actual = ir::TensorData::zeros({3, 3, 2}, ir::DType::u8);
-  expect_error([&] { frontend::compare_with_golden(actual, golden); }, ErrorCode::invalid_data,
+  expect_error([&] { evaluation::compare_with_golden(actual, golden); }, ErrorCode::invalid_data,
                {p.string(), "8 values", "[3, 3, 2]"});
   // Inconsistent with its header.
   write_bytes(p, "# relu1 (shape [2, 2, 2]),\n1,\n2,\n3,\n");

@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "wren/base/data_path.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/frontend/import.h"
 #include "wren/ir/reference_executor.h"
 
@@ -28,8 +28,8 @@ ModelRun run_model(const std::string& folder, const std::string& onnx) {
   r.dir = find_data(fs::path("models") / folder / onnx).parent_path();
   r.graph = frontend::import_onnx(r.dir / onnx);
   const auto input = formats::read_dory_golden(r.dir / "input.txt");
-  r.outputs =
-      ir::run_reference(r.graph, frontend::input_from_golden(input, r.graph.tensor(r.graph.input)));
+  r.outputs = ir::run_reference(
+      r.graph, evaluation::input_from_golden(input, r.graph.tensor(r.graph.input)));
   return r;
 }
 
@@ -39,7 +39,7 @@ void expect_all_layers_exact(const ModelRun& r) {
   for (std::size_t i = 0; i < r.graph.ops.size(); ++i) {
     const auto golden =
         formats::read_dory_golden(r.dir / ("out_layer" + std::to_string(i) + ".txt"));
-    const auto c = frontend::compare_with_golden(r.outputs[i], golden);
+    const auto c = evaluation::compare_with_golden(r.outputs[i], golden);
     EXPECT_EQ(c.mismatches, 0) << "layer " << i << " " << r.graph.ops[i].name << " first at ("
                                << c.first_h << "," << c.first_w << "," << c.first_c << ") expected "
                                << c.expected << " actual " << c.actual;

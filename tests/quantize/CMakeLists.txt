@@ -12,7 +12,7 @@ wren_add_test(wren_quantize_tests
 # White-box tests of the float graph and executor read the front end's private headers.
 target_include_directories(wren_quantize_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/frontend/src
                            ${PROJECT_SOURCE_DIR}/tests/backend)
-target_link_libraries(wren_quantize_tests PRIVATE wren_frontend wren_formats wren_ir wren_backend
+target_link_libraries(wren_quantize_tests PRIVATE wren_frontend wren_evaluation wren_formats wren_ir wren_backend
                       wren_runtime wren_schema onnx_proto protobuf::libprotobuf Eigen3::Eigen)
 
 # The CLI: `wren compile --calib` then `wren accuracy PLAN` in both runtime modes.

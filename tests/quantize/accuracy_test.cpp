@@ -9,9 +9,9 @@
 #include <cmath>
 
 #include "shared_graph.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/evaluation/ptq_accuracy.h"
 
-namespace wren::frontend {
+namespace wren::evaluation {
 namespace {
 
 TEST(Accuracy, HeldOutImagesMeetTheGoals) {
@@ -70,4 +70,4 @@ TEST(AccuracyMeter, CountsDecisionFlipsAtEta) {
 }
 
 }  // namespace
-}  // namespace wren::frontend
+}  // namespace wren::evaluation

@@ -12,7 +12,7 @@
 #include "float_graph.h"
 #include "ptq_lowering.h"
 #include "ptq_rounding.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/frontend/heads.h"
 
 namespace wren::frontend {
 namespace {

@@ -1,5 +1,7 @@
 // The float front end: BatchNormalization folding against the unfolded
 // graph, and wren's Eigen float executor against OpenCV DNN.
+#include "wren/frontend/float_model.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,7 @@
 #include "onnx_model.h"
 #include "test_data.h"
 #include "wren/base/error.h"
-#include "wren/frontend/float_reference.h"
+#include "wren/evaluation/float_reference.h"
 
 namespace wren::frontend {
 namespace {
@@ -79,7 +81,7 @@ TEST(FloatGraph, BatchNormFoldingMatchesUnfoldedEvaluation) {
 }
 
 TEST(FloatExecutor, MatchesOpenCvDnn) {
-  OpenCvReference cv(test::float_model());
+  evaluation::OpenCvReference cv(test::float_model());
   const FloatModel eigen(test::float_model());
   for (const auto& img : some_images()) {
     const HeadValues a = cv.run(img, kInputScale);

@@ -12,7 +12,7 @@
 #include "shared_graph.h"
 #include "wren/backend/compile.h"
 #include "wren/backend/target.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/frontend/heads.h"
 #include "wren/runtime/executor.h"
 #include "wren/schema/plan_reader.h"
 

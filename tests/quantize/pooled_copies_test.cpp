@@ -11,7 +11,8 @@
 
 #include "float_graph.h"
 #include "ptq_lowering.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/evaluation/ptq_accuracy.h"
+#include "wren/frontend/heads.h"
 
 namespace wren::frontend {
 namespace {
@@ -134,13 +135,13 @@ TEST(PooledCopies, CopiesSumToTheMaxAtAFinerStep) {
 }
 
 TEST(PooledCopies, TheMeterSumsTheCopiesOfAChannel) {
-  AccuracyMeter m;
+  evaluation::AccuracyMeter m;
   // Two channels, two copies each, step 0.5: decoded 1.5 (want 1) and 2 (want 2).
   const std::vector<float> reference{1.0f, 2.0f};
   const std::vector<int32_t> quantized{1, 2, 2, 2};
   const std::vector<double> scales(4, 0.5);
   m.add_layer("fused", reference, quantized, scales, 2);
-  const AccuracyReport r = m.report();
+  const evaluation::AccuracyReport r = m.report();
   ASSERT_EQ(r.layers.size(), 1u);
   EXPECT_NEAR(r.layers[0].sqnr_db, 10.0 * std::log10(5.0 / 0.25), 1e-9);
 }

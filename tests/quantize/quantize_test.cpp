@@ -8,8 +8,8 @@
 
 #include "shared_graph.h"
 #include "wren/base/error.h"
+#include "wren/frontend/heads.h"
 #include "wren/frontend/import.h"
-#include "wren/frontend/ptq_accuracy.h"
 #include "wren/ir/text.h"
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"

@@ -34,10 +34,12 @@
 #include "wren/backend/target.h"
 #include "wren/base/atomic_file.h"
 #include "wren/base/error.h"
+#include "wren/evaluation/float_reference.h"
+#include "wren/evaluation/ptq_accuracy.h"
 #include "wren/formats/image.h"
 #include "wren/formats/tof_csv.h"
-#include "wren/frontend/float_reference.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/frontend/float_model.h"
+#include "wren/frontend/heads.h"
 #include "wren/frontend/quantize.h"
 #include "wren/perception/direction.h"
 #include "wren/perception/perceive.h"
@@ -50,6 +52,7 @@ namespace wren::cli {
 
 namespace {
 
+namespace ev = wren::evaluation;
 namespace fe = wren::frontend;
 namespace fs = std::filesystem;
 
@@ -166,7 +169,7 @@ struct CommandShare {
 };
 
 struct Measurement {
-  fe::AccuracyReport report;
+  ev::AccuracyReport report;
   CommandShare command;
   std::string mode;
   std::string perception_mode;
@@ -208,7 +211,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
   if (images.empty()) fail(ErrorCode::usage, "no images to measure the accuracy on");
   TofSource tof(o);
 
-  fe::OpenCvReference reference(o.float_model);
+  ev::OpenCvReference reference(o.float_model);
   std::optional<fe::FloatModel> layers_model;
   std::map<std::string, std::size_t> float_index;
   if (!o.no_layers) {
@@ -223,7 +226,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
         "plan_class,float_yaw_dps,plan_yaw_dps,float_forward_mps,plan_forward_mps\n");
   }
   const fe::ProgressFn progress = o.quiet ? fe::ProgressFn{} : fe::stderr_progress();
-  fe::AccuracyMeter meter(o.eta);
+  ev::AccuracyMeter meter(o.eta);
   Measurement m;
   m.mode = runtime::exec_mode_name(options.mode);
   m.perception_mode = std::string(perception::mode_name(params.mode));
@@ -241,7 +244,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     if (layers_model) {
       const auto fl = layers_model->run(img, input_scale);
       for (const runtime::LayerOutput& l : r.layers) {
-        auto it = float_index.find(fe::compared_layer(l.name));
+        auto it = float_index.find(ev::compared_layer(l.name));
         if (it == float_index.end())
           fail(ErrorCode::invalid_plan, "{}: layer '{}' has no float counterpart in {}", o.model,
                l.name, o.float_model);
@@ -286,7 +289,7 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
 
 nlohmann::json to_json(const AccuracyCliOptions& o, const PlanSource& s, const Measurement& m,
                        bool with_tof) {
-  const fe::AccuracyReport& r = m.report;
+  const ev::AccuracyReport& r = m.report;
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& l : r.layers)
     layers.push_back({{"name", l.name}, {"sqnr_db", finite_or(l.sqnr_db, 999.0)}});
@@ -334,7 +337,7 @@ nlohmann::json to_json(const AccuracyCliOptions& o, const PlanSource& s, const M
 
 void print_text(const AccuracyCliOptions& o, const PlanSource& s, const Measurement& m,
                 bool with_tof) {
-  const fe::AccuracyReport& r = m.report;
+  const ev::AccuracyReport& r = m.report;
   fmt::print("plan         {} (runtime, {} mode)\n", o.model, m.mode);
   if (s.quantized) {
     fmt::print("quantized    from {} calibration images, estimator {}\n",

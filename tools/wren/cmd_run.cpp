@@ -19,8 +19,8 @@
 #include "exec_cli.h"
 #include "run_input.h"
 #include "wren/base/error.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/perception/decode.h"
 #include "wren/runtime/executor.h"
 #include "wren/runtime/post_process.h"
@@ -51,7 +51,7 @@ void dump_layers(const runtime::RunResult& r, const fs::path& dir) {
     const runtime::LayerOutput& l = r.layers[i];
     const ir::TensorData data = ir::TensorData::from_values({l.h, l.w, l.c}, l.dtype, l.values);
     formats::write_dory_golden(dir / fmt::format("out_layer{}.txt", i),
-                               frontend::to_golden(data, l.name, formats::GoldenStyle::integer));
+                               evaluation::to_golden(data, l.name, formats::GoldenStyle::integer));
   }
 }
 

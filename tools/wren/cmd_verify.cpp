@@ -13,8 +13,8 @@
 
 #include "commands.h"
 #include "wren/base/error.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
-#include "wren/frontend/golden.h"
 #include "wren/frontend/import.h"
 #include "wren/ir/pass.h"
 #include "wren/ir/reference_executor.h"
@@ -65,7 +65,7 @@ void run_verify(const VerifyOptions& o) {
   const ir::PassHooks hooks = ir::print_after_hooks(o.print_after, frontend::import_pass_names());
   const ir::Graph g = frontend::import_onnx(o.model, options, hooks);
   const formats::GoldenTensor input_file = formats::read_dory_golden(o.input);
-  const ir::TensorData input = frontend::input_from_golden(input_file, g.tensor(g.input));
+  const ir::TensorData input = evaluation::input_from_golden(input_file, g.tensor(g.input));
   const std::vector<ir::TensorData> outputs = ir::run_reference(g, input);
 
   const fs::path golden_dir = o.golden;
@@ -84,8 +84,9 @@ void run_verify(const VerifyOptions& o) {
   if (!o.dump.empty()) {
     fs::create_directories(o.dump);
     for (std::size_t i = 0; i < g.ops.size(); ++i) {
-      formats::write_dory_golden(fs::path(o.dump) / fmt::format("out_layer{}.txt", i),
-                                 frontend::to_golden(outputs[i], golden[i].name, golden[i].style));
+      formats::write_dory_golden(
+          fs::path(o.dump) / fmt::format("out_layer{}.txt", i),
+          evaluation::to_golden(outputs[i], golden[i].name, golden[i].style));
     }
   }
 
@@ -96,7 +97,7 @@ void run_verify(const VerifyOptions& o) {
   int exact = 0;
   for (std::size_t i = 0; i < g.ops.size(); ++i) {
     const auto& op = g.ops[i];
-    const frontend::LayerComparison c = frontend::compare_with_golden(outputs[i], golden[i]);
+    const evaluation::LayerComparison c = evaluation::compare_with_golden(outputs[i], golden[i]);
     if (c.ok()) ++exact;
     const std::string first = c.ok() ? "-"
                                      : fmt::format("({},{},{}) {}/{}", c.first_h, c.first_w,

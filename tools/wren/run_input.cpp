@@ -3,10 +3,10 @@
 #include <cstring>
 
 #include "wren/base/error.h"
+#include "wren/evaluation/golden.h"
 #include "wren/formats/dory_golden.h"
 #include "wren/formats/image.h"
 #include "wren/formats/manifest.h"
-#include "wren/frontend/golden.h"
 
 namespace wren::cli {
 
@@ -34,7 +34,7 @@ std::vector<std::byte> read_network_input(const std::filesystem::path& file,
   std::vector<std::byte> bytes(input.bytes);
   if (file.extension() == ".txt") {
     const ir::Tensor t{input.name, {input.h, input.w, input.c}, input.dtype, input.scale};
-    const ir::TensorData d = frontend::input_from_golden(formats::read_dory_golden(file), t);
+    const ir::TensorData d = evaluation::input_from_golden(formats::read_dory_golden(file), t);
     if (d.bytes.size() != bytes.size()) {
       fail(ErrorCode::invalid_data, "{}: {} bytes of input, the plan's input needs {}",
            file.string(), d.bytes.size(), bytes.size());

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "float_graph.h"
-#include "wren/frontend/float_reference.h"
+#include "wren/frontend/heads.h"
 
 namespace wren::frontend {
 

@@ -16,7 +16,8 @@
 #include "ptq_rounding.h"
 #include "wren/base/error.h"
 #include "wren/formats/image.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/frontend/float_model.h"
+#include "wren/frontend/heads.h"
 #include "wren/kernels/conv2d_maxpool.h"
 
 namespace wren::frontend {

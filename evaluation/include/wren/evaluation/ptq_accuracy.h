@@ -2,13 +2,13 @@
 // model on a set of images (steering MAE / RMSE, collision-probability MAE,
 // agreement of the CNN class left / straight / right at η, per-layer SQNR).
 //
-//   frontend::AccuracyOptions o;                       // η = 0.1, pixel / 255
-//   frontend::AccuracyReport r = frontend::measure_accuracy(graph, "pulp_dronet_v2.onnx", images,
-//   o);
+//   evaluation::AccuracyOptions o;                     // η = 0.1, pixel / 255
+//   evaluation::AccuracyReport r =
+//       evaluation::measure_accuracy(graph, "pulp_dronet_v2.onnx", images, o);
 //
 // measure_accuracy() runs the quantized graph with the IR reference executor
-// (run_quantized()). `wren accuracy` measures the compiled plan on the
-// runtime instead (the front end does not depend on the runtime) and feeds
+// (frontend::run_quantized()). `wren accuracy` measures the compiled plan on
+// the runtime instead (evaluation does not depend on the runtime) and feeds
 // the same AccuracyMeter; tests/quantize checks that both give the same bits.
 #pragma once
 
@@ -18,22 +18,15 @@
 #include <utility>
 #include <vector>
 
+#include "wren/evaluation/float_reference.h"
 #include "wren/formats/image.h"
-#include "wren/frontend/float_reference.h"
+#include "wren/frontend/heads.h"
 #include "wren/frontend/quantize.h"
 #include "wren/ir/ir.h"
 #include "wren/ir/reference_executor.h"
 #include "wren/perception/crop.h"
 
-namespace wren::frontend {
-
-// Runs `graph` on an image of the input's size (uint8 pixels); the output of
-// ops[i] at index i.
-std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image);
-
-// The heads in real units from run_quantized()'s result: raw int32 times the
-// output tensor's scale; sigmoid on the collision head when the graph says so.
-HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs);
+namespace wren::evaluation {
 
 struct LayerSqnr {
   std::string name;
@@ -79,7 +72,7 @@ inline std::string compared_layer(const std::string& name) {
 class AccuracyMeter {
  public:
   explicit AccuracyMeter(float eta = 0.1f) : eta_(eta) {}
-  void add_heads(const HeadValues& reference, const HeadValues& quantized);
+  void add_heads(const frontend::HeadValues& reference, const frontend::HeadValues& quantized);
   // `reference` and `quantized` hold the same layer in HWC order;
   // quantized = integer * scale, `scales` holding one scale for the layer or
   // one per stored channel (element i is channel i % scales.size()); with
@@ -110,13 +103,13 @@ struct AccuracyOptions {
   perception::CropParams crop;  // camera frames are cropped to the network input
   float eta = 0.1f;
   bool per_layer = true;  // SQNR per layer (runs wren's float executor too)
-  ProgressFn progress;
+  frontend::ProgressFn progress;
 };
 
-// Float model by OpenCV DNN, quantized graph by run_quantized(), on every image.
+// Float model by OpenCV DNN, quantized graph by frontend::run_quantized(), on every image.
 AccuracyReport measure_accuracy(const ir::Graph& quantized,
                                 const std::filesystem::path& float_model,
                                 const std::vector<std::filesystem::path>& images,
                                 const AccuracyOptions& options);
 
-}  // namespace wren::frontend
+}  // namespace wren::evaluation

@@ -1,11 +1,11 @@
-#include "wren/frontend/golden.h"
+#include "wren/evaluation/golden.h"
 
 #include <fmt/format.h>
 
 #include "wren/base/error.h"
 #include "wren/ir/text.h"
 
-namespace wren::frontend {
+namespace wren::evaluation {
 
 ir::TensorData input_from_golden(const formats::GoldenTensor& golden, const ir::Tensor& input) {
   const std::string file = golden.file.string();
@@ -81,4 +81,4 @@ formats::GoldenTensor to_golden(const ir::TensorData& data, const std::string& n
   return g;
 }
 
-}  // namespace wren::frontend
+}  // namespace wren::evaluation

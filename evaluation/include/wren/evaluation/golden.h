@@ -9,7 +9,7 @@
 #include "wren/ir/ir.h"
 #include "wren/ir/reference_executor.h"
 
-namespace wren::frontend {
+namespace wren::evaluation {
 
 // The input tensor from DORY's input file. Accepted header shapes: [C, H, W],
 // [1, C, H, W] or [H, W, C] of the model input; values in HWC order, each
@@ -37,4 +37,4 @@ LayerComparison compare_with_golden(const ir::TensorData& actual,
 formats::GoldenTensor to_golden(const ir::TensorData& data, const std::string& name,
                                 formats::GoldenStyle style);
 
-}  // namespace wren::frontend
+}  // namespace wren::evaluation

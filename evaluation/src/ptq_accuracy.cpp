@@ -1,50 +1,18 @@
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/evaluation/ptq_accuracy.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "wren/base/error.h"
+#include "wren/frontend/float_model.h"
 #include "wren/perception/direction.h"
 
-namespace wren::frontend {
+namespace wren::evaluation {
 
-std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image) {
-  const ir::Tensor& in = graph.tensor(graph.input);
-  if (in.dtype != kernels::DType::u8 || image.width != in.shape.w || image.height != in.shape.h ||
-      in.shape.c != 1) {
-    fail(ErrorCode::invalid_data, "graph '{}': image is {}x{}, the input is {}x{}x{} {}",
-         graph.name, image.width, image.height, in.shape.h, in.shape.w, in.shape.c,
-         kernels::dtype_name(in.dtype));
-  }
-  ir::TensorData x = ir::TensorData::zeros(in.shape, in.dtype);
-  std::transform(image.pixels.begin(), image.pixels.end(), x.bytes.begin(),
-                 [](uint8_t p) { return static_cast<std::byte>(p); });
-  return ir::run_reference(graph, x);
-}
-
-HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs) {
-  WREN_ASSERT(graph.outputs.size() == 1 && outputs.size() == graph.ops.size());
-  const int out_id = graph.outputs[0];
-  const ir::Tensor& t = graph.tensor(out_id);
-  const double s_steer = t.scale_of(graph.heads.steering_index);
-  const double s_col = t.scale_of(graph.heads.collision_index);
-  if (!(s_steer > 0.0 && s_col > 0.0))
-    fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale",
-         graph.name, t.name);
-  for (std::size_t i = 0; i < graph.ops.size(); ++i) {
-    if (graph.ops[i].output != out_id) continue;
-    const ir::TensorData& raw = outputs[i];
-    HeadValues h;
-    h.steering = raw.at(static_cast<std::size_t>(graph.heads.steering_index)) * s_steer;
-    const double c = raw.at(static_cast<std::size_t>(graph.heads.collision_index)) * s_col;
-    h.collision = graph.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
-    return h;
-  }
-  fail(ErrorCode::internal, "graph '{}': no op computes the output", graph.name);
-}
-
-void AccuracyMeter::add_heads(const HeadValues& reference, const HeadValues& quantized) {
+void AccuracyMeter::add_heads(const frontend::HeadValues& reference,
+                              const frontend::HeadValues& quantized) {
   ++images_;
   const double ds = std::fabs(quantized.steering - reference.steering);
   const double dc = std::fabs(quantized.collision - reference.collision);
@@ -132,7 +100,7 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
                                 const AccuracyOptions& options) {
   if (images.empty()) fail(ErrorCode::usage, "no images to measure the accuracy on");
   OpenCvReference reference(float_model);
-  std::optional<FloatModel> layers_model;
+  std::optional<frontend::FloatModel> layers_model;
   std::map<std::string, std::size_t> float_index;
   if (options.per_layer) {
     layers_model.emplace(float_model);
@@ -142,8 +110,9 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
   AccuracyMeter meter(options.eta);
   for (std::size_t i = 0; i < images.size(); ++i) {
     const formats::GrayImage img = formats::load_network_input(images[i], options.crop);
-    const auto q = run_quantized(quantized, img);
-    meter.add_heads(reference.run(img, options.input_scale), quantized_heads(quantized, q));
+    const auto q = frontend::run_quantized(quantized, img);
+    meter.add_heads(reference.run(img, options.input_scale),
+                    frontend::quantized_heads(quantized, q));
     if (layers_model) {
       const auto f = layers_model->run(img, options.input_scale);
       for (std::size_t k = 0; k < quantized.ops.size(); ++k) {
@@ -166,4 +135,4 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
   return meter.report();
 }
 
-}  // namespace wren::frontend
+}  // namespace wren::evaluation

@@ -1,8 +1,7 @@
-// Float execution of a float ONNX model, for measuring what quantization
-// cost: OpenCV DNN (cv::dnn::readNetFromONNX, independent of wren) for the
-// network outputs, and wren's own Eigen float executor for the per-layer
-// activations, named as the quantized graph's ops (a conv op's activation is
-// its output after the folded BatchNormalization and the Clip).
+// A float ONNX model run by wren's own Eigen float executor (the one the
+// quantizer calibrates with), its per-layer activations named as the
+// quantized graph's ops (a conv op's activation is its output after the
+// folded BatchNormalization and the Clip).
 #pragma once
 
 #include <filesystem>
@@ -11,33 +10,21 @@
 #include <vector>
 
 #include "wren/formats/image.h"
+#include "wren/frontend/heads.h"
+#include "wren/ir/ir.h"
 
 namespace wren::frontend {
-
-// The two PULP-Dronet heads in real units: raw steering, collision probability.
-struct HeadValues {
-  double steering = 0.0;
-  double collision = 0.0;
-};
 
 // Normalised network input (pixel * input_scale), row-major (= HWC, 1 channel).
 std::vector<float> normalised_input(const formats::GrayImage& image, double input_scale);
 
-class OpenCvReference {
- public:
-  // Error(invalid_model) when OpenCV cannot read the model or it has no
-  // steering / collision heads.
-  explicit OpenCvReference(const std::filesystem::path& model);
-  ~OpenCvReference();
-  OpenCvReference(const OpenCvReference&) = delete;
-  OpenCvReference& operator=(const OpenCvReference&) = delete;
-
-  HeadValues run(const formats::GrayImage& image, double input_scale);
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+// What another float engine needs to run the same model: the input's shape
+// and the ONNX value names of the two heads (empty when the model has none).
+struct FloatModelIo {
+  ir::Shape input;
+  std::string steering_value, collision_value;
 };
+FloatModelIo float_model_io(const std::filesystem::path& model);
 
 class FloatModel {
  public:
