@@ -33,7 +33,7 @@ TEST(Target, DefaultDescriptionLoads) {
   EXPECT_DOUBLE_EQ(t.cluster_hz, 175e6);
   EXPECT_DOUBLE_EQ(t.fc_hz, 250e6);
   EXPECT_EQ(t.l1_bytes, 64000u);
-  // GUIDE §2: 64000 - 3500 - 7 * 3400.
+  // docs/target-gap8.md: 64000 - 3500 - 7 * 3400.
   EXPECT_EQ(t.l1_budget_bytes, 64000u - 3500u - 7u * 3400u);
   EXPECT_EQ(t.l2_bytes, 512u * 1024u);
   EXPECT_LT(t.l2_reserved_bytes, t.l2_bytes);

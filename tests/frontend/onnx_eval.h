@@ -2,7 +2,7 @@
 // tensors, numpy broadcasting, every value held in double (exact for the
 // integers these graphs produce, all below 2^53), integer Div truncating
 // towards zero as ONNX runtimes do. Quantlab's residual Add with its
-// attributes is evaluated by the formula of GUIDE §3. It shares no code with
+// attributes is evaluated by the formula of docs/integer-semantics.md. It shares no code with
 // the front end: it is the independent side of the comparison.
 #pragma once
 

@@ -48,7 +48,7 @@ int sign(D d) {
   return d == D::left ? 1 : d == D::right ? -1 : 0;
 }
 
-// GUIDE §7 stated as rules: opposite sides → no agreement, full rate towards
+// docs/perception.md stated as rules: opposite sides → no agreement, full rate towards
 // the ToF's free side; agreement → full rate; one straight → half rate
 // towards the other.
 void expected_cell(D cnn, D tof, int& agreement, float& yaw_fraction) {

@@ -134,7 +134,7 @@ TEST(LocalPerception, ZeroPaddingPrefersTheCentreOfAUniformMap) {
     }
   }
   EXPECT_LT(out.filtered_q15[0], out.filtered_q15[1]);  // the corner loses most
-  // GUIDE rule (first maximum in row-major order): the tie resolves to (2, 2).
+  // docs/perception.md rule (first maximum in row-major order): the tie resolves to (2, 2).
   EXPECT_EQ(out.y_dmax, 2);
   EXPECT_EQ(out.x_dmax, 2);
   EXPECT_EQ(out.x_class, Direction::left);

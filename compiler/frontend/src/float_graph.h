@@ -2,7 +2,7 @@
 // in HWC order whose ops correspond one to one to the integer ops the
 // quantizer emits (same names), read from a float ONNX model.
 //
-// Patterns read (GUIDE §3, "Float ONNX + calibration"):
+// Patterns read (docs/integer-semantics.md, "Float models"):
 //   Conv [-> BatchNormalization] [-> Clip | Relu]   one conv op, BN folded in double
 //   MaxPool                                          one maxpool op
 //   Add [-> Clip | Relu]                             one add op (two activations)

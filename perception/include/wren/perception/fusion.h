@@ -1,4 +1,4 @@
-// Fusion of global (CNN) and local (ToF) perception, GUIDE §7: θ_CNN and the
+// Fusion of global (CNN) and local (ToF) perception, docs/perception.md: θ_CNN and the
 // ToF free column are each discretised to left / straight / right, and a 3x3
 // table maps the pair to an agreement bit 1_a and a yaw rate that is a
 // multiple of θ̇_t/2 in {+θ̇_t, +θ̇_t/2, 0, −θ̇_t/2, −θ̇_t} (positive = left).

@@ -45,7 +45,7 @@ enum class InvalidZonePolicy : uint8_t {
 
 // How equal maxima of the filtered map are resolved.
 enum class ArgmaxTieBreak : uint8_t {
-  row_major_first,  // the first maximum in row-major order (GUIDE §7; default)
+  row_major_first,  // the first maximum in row-major order (docs/perception.md; default)
   nearest_centre,   // the maximum whose column is nearest the centre (3.5),
                     // then row-major: a uniform map gives column 3
 };

@@ -1,4 +1,4 @@
-// The cycle model (GUIDE §6): cluster cycles of one kernel call on one tile,
+// The cycle model (docs/cycle-model.md): cluster cycles of one kernel call on one tile,
 // of one DMA transfer, of a double-buffered tile pipeline and of a network.
 // All coefficients come from the Target (models/targets/gap8.toml); the
 // structure follows PULP-NN: each core takes its split_range() share of the

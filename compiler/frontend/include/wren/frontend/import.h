@@ -5,7 +5,7 @@
 //   ir::Graph g = frontend::import_onnx("model_int.onnx");            // dialect detected
 //   ir::Graph q = frontend::import_onnx(p, {.dialect = ir::Dialect::quantlab});
 //
-// Patterns (GUIDE §3):
+// Patterns (docs/integer-semantics.md):
 //  - NEMO:     Conv -> Mul(kappa) -> Add(lambda) -> Cast -> Mul(m) -> Div(2^d) -> Cast.. -> Clip
 //              Mul(a) + Mul(b) -> Add -> Div(c) -> Floor [-> Cast -> Mul -> Div -> Cast.. -> Clip]
 //  - Quantlab: Conv -> Mul -> Add -> Div(2^s) -> Floor -> Clip, and the residual Add whose

@@ -1,5 +1,5 @@
 // Post-training quantization of a float ONNX model (PULP-Dronet v2's
-// pulp_dronet_v2.onnx): the float path of GUIDE §3. The model is read into
+// pulp_dronet_v2.onnx): the float path of docs/integer-semantics.md. The model is read into
 // a float graph (BatchNormalization folded into the convolutions in double,
 // Clip(0,6) kept as activation bounds, Flatten's CHW order permuted to HWC in
 // the FC weights), run with Eigen on the calibration images to collect every
