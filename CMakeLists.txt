@@ -44,6 +44,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(GTest REQUIRED)
 
 enable_testing()
+include(GNUInstallDirs)
 
 add_subdirectory(base)
 add_subdirectory(kernels)
@@ -55,6 +56,14 @@ add_subdirectory(evaluation)
 add_subdirectory(runtime)
 add_subdirectory(replay)
 add_subdirectory(tools)
+
+# `cmake --install build --prefix P`: the wren binary and the data it reads
+# itself (target descriptions, fusion tables, model manifests), which it
+# finds relative to its own location (base/include/wren/base/data_path.h).
+install(TARGETS wren RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/wren/models
+        FILES_MATCHING PATTERN "*.toml")
+
 add_subdirectory(tests)
 if(WREN_BUILD_BENCH)
   add_subdirectory(bench)

@@ -2,7 +2,6 @@
 file(GLOB WREN_BACKEND_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(wren_backend ${WREN_BACKEND_SRC})
 target_include_directories(wren_backend PUBLIC include)
-target_compile_definitions(wren_backend PRIVATE WREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(wren_backend
   PUBLIC wren_ir wren_kernels wren_base wren_schema wren_perception
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opencv_core opencv_imgproc

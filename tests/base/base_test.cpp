@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "expect_error.h"
 #include "wren/base/atomic_file.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
@@ -73,6 +74,26 @@ TEST(DataPath, MissingDataNamesWhatWasSearched) {
     EXPECT_NE(std::string(e.what()).find("does-not-exist-anywhere"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("WREN_DATA_DIR"), std::string::npos);
   }
+}
+
+TEST(OwnData, InstalledLocationComesBeforeTheSourceTree) {
+  const auto roots = wren::own_data_search_path();
+  ASSERT_EQ(roots.size(), 2u);
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  EXPECT_EQ(roots[0], (exe.parent_path() / ".." / "share" / "wren").lexically_normal());
+  EXPECT_EQ(roots[1], wren::test::source_dir());
+}
+
+TEST(OwnData, BuildTreeBinaryFindsTheSourceTreeCopy) {
+  // This test binary is not installed: no share/wren next to it.
+  EXPECT_EQ(wren::find_own_data("models/targets/gap8.toml"),
+            (wren::test::source_dir() / "models" / "targets" / "gap8.toml").lexically_normal());
+}
+
+TEST(OwnData, MissingFileNamesEveryPlaceSearched) {
+  wren::test::expect_error(
+      [] { wren::find_own_data("models/targets/no-such-target.toml"); }, wren::ErrorCode::io,
+      {"models/targets/no-such-target.toml", "share/wren", wren::test::source_dir().string()});
 }
 
 TEST(AtomicFile, CommitRenamesIntoPlace) {

@@ -3,3 +3,4 @@
 include(${CMAKE_CURRENT_SOURCE_DIR}/perceive.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/verify.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/bench.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/install.cmake)

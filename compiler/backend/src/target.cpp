@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "wren/base/data_path.h"
 #include "wren/base/error.h"
 
 namespace wren::backend {
@@ -157,7 +158,7 @@ Target load_target(const std::filesystem::path& path) {
 }
 
 Target load_default_target() {
-  return load_target(std::filesystem::path(WREN_SOURCE_DIR) / "models" / "targets" / "gap8.toml");
+  return load_target(find_own_data("models/targets/gap8.toml"));
 }
 
 void set_l1_budget(Target& target, uint32_t budget_bytes) {

@@ -18,7 +18,7 @@ struct DmaCost {
   double row_cycles = 0;       // per 1-D row of a 2-D/3-D transfer
 };
 
-// Coefficients of the kernel cost model (GUIDE §6), in cluster cycles of one core.
+// Coefficients of the kernel cost model (docs/cycle-model.md), in cluster cycles of one core.
 struct KernelCost {
   // Convolution inner loop: 4 output channels x 2 pixels, one step = 4 input
   // bytes (two sdotp per accumulator pair).
@@ -77,8 +77,8 @@ struct Target {
 Target parse_target(const std::string& toml_text, const std::string& source);
 // Reads the file (Error(io) when unreadable), then parse_target().
 Target load_target(const std::filesystem::path& path);
-// models/targets/gap8.toml through wren::find_data's search path, or the
-// source tree copy.
+// models/targets/gap8.toml of wren's own data (wren::find_own_data: next to
+// an installed binary, else the source tree).
 Target load_default_target();
 
 // Applies a --l1-budget override; Error(usage) when it exceeds the L1 size
