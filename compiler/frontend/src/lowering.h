@@ -1,5 +1,8 @@
 // The NEMO / Quantlab lowering: walks the ONNX nodes in model order and
 // turns each recognised pattern into one wren op. Private to the front end.
+// lowering.cpp drives it (and lowers pools and the linear layer),
+// lowering_conv.cpp the convolutions with their requantization chains,
+// lowering_nemo.cpp and lowering_quantlab.cpp each dialect's residual add.
 #pragma once
 
 #include <fmt/format.h>

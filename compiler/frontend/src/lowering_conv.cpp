@@ -1,0 +1,277 @@
+// A convolution and its requantization chain, in either dialect.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "lowering.h"
+#include "lowering_helpers.h"
+
+namespace wren::frontend {
+
+Lowering::Requant Lowering::parse_requant(int anchor, const std::string& acc_value, int channels,
+                                          std::vector<int>& nodes,
+                                          std::vector<std::string>& roles) {
+  const bool nemo = dialect_ == ir::Dialect::nemo;
+  Requant r;
+  r.a.assign(static_cast<std::size_t>(channels), 1);
+  r.b.assign(static_cast<std::size_t>(channels), 0);
+  std::string value = acc_value;
+  bool is_int = false;       // ONNX element type of `value` is an integer type
+  bool divided = false;      // a Div has been taken
+  bool pending_div = false;  // float Div taken, waiting for Floor / Cast(int)
+  bool truncating = false;   // the division rounds towards zero (int Div or Cast)
+  int last = anchor;
+  auto mismatch = [&](int node, const std::string& expected) {
+    fail_at(node, "expected {} ({})", expected, conv_pattern());
+  };
+  for (;;) {
+    const int next = sole_consumer(value);
+    if (next < 0) {
+      fail_at(last,
+              "output '{}' must feed exactly one node of the requantization chain, found {} "
+              "consumer(s){} ({})",
+              value, model_.consumers(value).size(),
+              model_.is_graph_output(value) ? " and a graph output" : "", conv_pattern());
+    }
+    const auto& n = model_.node(next);
+    const std::string& op = n.op_type();
+    const bool before_div = !divided;
+    if (op == "Mul" && before_div) {
+      const ConstTensor& c = other_constant(next, value);
+      if (c.size() == 1) {
+        const int64_t k = scalar(next, c, "multiplier");
+        if (!checked_mul(r.m, k, r.m)) fail_at(next, "multiplier overflows int64");
+        roles.push_back(fmt::format("requant multiplier {}", k));
+      } else {
+        const auto k = per_channel(next, c, channels, nemo ? "kappa" : "mul");
+        for (std::size_t i = 0; i < k.size(); ++i) {
+          int64_t mk = 0;
+          if (!checked_mul(k[i], r.m, mk) || !checked_mul(r.a[i], mk, r.a[i]) ||
+              !checked_mul(r.b[i], mk, r.b[i])) {
+            fail_at(next, "per-channel multiplier overflows int64");
+          }
+        }
+        r.m = 1;
+        roles.push_back(nemo ? "kappa (per-channel scale)" : "per-channel mul");
+      }
+    } else if (op == "Add" && before_div) {
+      const auto l =
+          per_channel(next, other_constant(next, value), channels, nemo ? "lambda" : "add");
+      for (std::size_t i = 0; i < l.size(); ++i) {
+        // Fold the pending scalar multiplier first: (x * m) + l.
+        if (!checked_mul(r.a[i], r.m, r.a[i]) || !checked_mul(r.b[i], r.m, r.b[i]) ||
+            !checked_add(r.b[i], l[i], r.b[i])) {
+          fail_at(next, "per-channel offset overflows int64");
+        }
+      }
+      r.m = 1;
+      roles.push_back(nemo ? "lambda (per-channel offset)" : "per-channel add");
+    } else if (op == "Cast") {
+      const bool to_int = is_int_type(OnnxModel::attr_int(n, "to", 0));
+      if (pending_div && to_int) {
+        pending_div = false;
+        truncating = true;
+      }
+      is_int = to_int;
+      roles.push_back(to_int ? "cast to integer" : "cast to float");
+    } else if (op == "Div" && before_div) {
+      const int64_t divisor = scalar(next, other_constant(next, value), "divisor");
+      const int d = log2_exact(divisor);
+      if (d < 0) fail_at(next, "divisor {} is not a positive power of two", divisor);
+      if (nemo && !is_int) mismatch(next, "Cast to int64 before the requantization Div");
+      if (!nemo && is_int) mismatch(next, "a float Div (found an integer one)");
+      r.shift = d;
+      divided = true;
+      pending_div = !is_int;
+      truncating = is_int;
+      roles.push_back(fmt::format("requant shift 2^{}", d));
+    } else if (op == "Floor" && pending_div) {
+      pending_div = false;
+      roles.push_back("floor of the division");
+    } else if (op == "Clip") {
+      if (pending_div) {
+        mismatch(next, nemo ? "Cast to int64 after the float Div" : "Floor after the Div");
+      }
+      if (!divided && !nemo) mismatch(next, "Div(2^s) -> Floor before Clip");
+      double lo = OnnxModel::attr_float(n, "min", -INFINITY);
+      double hi = OnnxModel::attr_float(n, "max", INFINITY);
+      if (n.input_size() >= 2 && !n.input(1).empty()) {
+        const ConstTensor* c = model_.constant(n.input(1));
+        if (c == nullptr) fail_at(next, "clip min must be a constant");
+        lo = static_cast<double>(scalar(next, *c, "clip min"));
+      }
+      if (n.input_size() >= 3 && !n.input(2).empty()) {
+        const ConstTensor* c = model_.constant(n.input(2));
+        if (c == nullptr) fail_at(next, "clip max must be a constant");
+        hi = static_cast<double>(scalar(next, *c, "clip max"));
+      }
+      // |bound| <= 2^53 also rejects inf and NaN before the casts below (UB for them).
+      constexpr double kMaxExactBound = 9007199254740992.0;
+      if (!(std::fabs(lo) <= kMaxExactBound) || !(std::fabs(hi) <= kMaxExactBound) ||
+          lo != std::floor(lo) || hi != std::floor(hi) || !(lo <= hi)) {
+        fail_at(next, "clip bounds [{}, {}] must be finite integers with min <= max", lo, hi);
+      }
+      const auto type = clamp_dtype(static_cast<int64_t>(lo), static_cast<int64_t>(hi));
+      if (!type) fail_at(next, "clip range [{}, {}] fits neither u8 nor i8", lo, hi);
+      if (truncating && lo < 0) {
+        fail_at(next, "a truncating division followed by a clip below 0 is not a floor shift");
+      }
+      r.lo = static_cast<int32_t>(lo);
+      r.hi = static_cast<int32_t>(hi);
+      nodes.push_back(next);
+      roles.push_back(fmt::format("clamp [{}, {}]", r.lo, r.hi));
+      r.end_value = n.output(0);
+      return r;
+    } else {
+      const char* expected =
+          nemo ? (divided ? "Cast or Clip" : "Mul(kappa), Add(lambda), Cast, Mul(m) or Div(2^d)")
+               : (divided ? "Floor or Clip" : "Mul, Add or Div(2^s)");
+      fail_at(next, "unexpected {} in the requantization chain after {}: expected {} ({})", op,
+              model_.node_label(anchor), expected, conv_pattern());
+    }
+    nodes.push_back(next);
+    last = next;
+    value = n.output(0);
+  }
+}
+
+void Lowering::lower_conv(int node) {
+  const auto& n = model_.node(node);
+  const std::string file = model_.path().string();
+  if (n.input_size() < 2) fail_at(node, "Conv needs an input and a weight");
+  const int in_id = activation(node, n.input(0));
+  const ir::Tensor in = graph_.tensor(in_id);
+  const ConstTensor* w = model_.constant(n.input(1));
+  if (w == nullptr)
+    fail_at(node, "weight '{}' is not an initializer (missing initializer)", n.input(1));
+  if (w->dims.size() != 4)
+    fail_at(node, "weight '{}' has shape {}, expected OIHW", w->name, dims_text(w->dims));
+  const int group = static_cast<int>(OnnxModel::attr_int(n, "group", 1));
+  const int out_c = static_cast<int>(w->dims[0]);
+  const int in_cg = static_cast<int>(w->dims[1]);
+  const int k_h = static_cast<int>(w->dims[2]), k_w = static_cast<int>(w->dims[3]);
+  if (group < 1 || in.shape.c % group != 0 || out_c % group != 0 || in_cg * group != in.shape.c) {
+    fail_at(node, "weight shape {} with group {} does not fit {} input channels",
+            dims_text(w->dims), group, in.shape.c);
+  }
+  const auto ks = OnnxModel::attr_ints(n, "kernel_shape", {k_h, k_w});
+  if (ks != std::vector<int64_t>{k_h, k_w})
+    fail_at(node, "kernel_shape differs from the weight's shape");
+  for (int64_t d : OnnxModel::attr_ints(n, "dilations", {1, 1})) {
+    if (d != 1) fail_at(node, "dilated convolutions are not supported");
+  }
+  const auto strides = OnnxModel::attr_ints(n, "strides", {1, 1});
+  auto pads = OnnxModel::attr_ints(n, "pads", {0, 0, 0, 0});
+  if (strides.size() != 2 || pads.size() != 4 || strides[0] < 1 || strides[1] < 1) {
+    fail_at(node, "expected 2-D strides and 4 pads");
+  }
+  const std::string auto_pad = OnnxModel::attr_string(n, "auto_pad", "NOTSET");
+  if (auto_pad == "SAME_UPPER" || auto_pad == "SAME_LOWER") {
+    const int64_t in_hw[2] = {in.shape.h, in.shape.w};
+    const int64_t k[2] = {k_h, k_w};
+    for (int a = 0; a < 2; ++a) {
+      const int64_t out = (in_hw[a] + strides[a] - 1) / strides[a];
+      const int64_t total = std::max<int64_t>((out - 1) * strides[a] + k[a] - in_hw[a], 0);
+      const int64_t small = total / 2, big = total - small;
+      pads[a] = auto_pad == "SAME_UPPER" ? small : big;
+      pads[a + 2] = auto_pad == "SAME_UPPER" ? big : small;
+    }
+  } else if (auto_pad == "VALID") {
+    pads = {0, 0, 0, 0};
+  } else if (auto_pad != "NOTSET") {
+    fail_at(node, "auto_pad '{}' is not supported", auto_pad);
+  }
+  kernels::Conv2dParams p;
+  p.in_h = in.shape.h;
+  p.in_w = in.shape.w;
+  p.in_c = in.shape.c;
+  p.out_c = out_c;
+  p.k_h = k_h;
+  p.k_w = k_w;
+  p.stride_h = static_cast<int>(strides[0]);
+  p.stride_w = static_cast<int>(strides[1]);
+  p.pad_top = static_cast<int>(pads[0]);
+  p.pad_left = static_cast<int>(pads[1]);
+  p.pad_bottom = static_cast<int>(pads[2]);
+  p.pad_right = static_cast<int>(pads[3]);
+  p.groups = group;
+  p.in_type = in.dtype;
+  const int64_t span_h = int64_t{p.in_h} + p.pad_top + p.pad_bottom - k_h;
+  const int64_t span_w = int64_t{p.in_w} + p.pad_left + p.pad_right - k_w;
+  if (span_h < 0 || span_w < 0 || p.pad_top < 0 || p.pad_left < 0 || p.pad_bottom < 0 ||
+      p.pad_right < 0) {
+    fail_at(node, "kernel {}x{} does not fit the padded input {}x{}", k_h, k_w, p.in_h, p.in_w);
+  }
+  p.out_h = static_cast<int>(span_h / p.stride_h + 1);
+  p.out_w = static_cast<int>(span_w / p.stride_w + 1);
+
+  ir::Op op;
+  op.name = op_name(node);
+  op.type = ir::OpType::conv2d;
+  op.inputs = {in_id};
+  // OIHW -> OHWI, every weight an int8 integer.
+  const std::string wwhere = fmt::format("{}: node {}: weight", file, model_.node_label(node));
+  op.weights.resize(w->size());
+  for (int o = 0; o < out_c; ++o) {
+    for (int i = 0; i < in_cg; ++i) {
+      for (int y = 0; y < k_h; ++y) {
+        for (int x = 0; x < k_w; ++x) {
+          const std::size_t src = ((static_cast<std::size_t>(o) * in_cg + i) * k_h + y) * k_w + x;
+          const int64_t v = w->integer(src, wwhere);
+          if (v < -128 || v > 127)
+            fail_at(node, "weight '{}'[{}] = {} is outside int8", w->name, src, v);
+          op.weights[((static_cast<std::size_t>(o) * k_h + y) * k_w + x) * in_cg + i] =
+              static_cast<int8_t>(v);
+        }
+      }
+    }
+  }
+  std::vector<int> nodes{node};
+  std::vector<std::string> roles{fmt::format("convolution {}x{} stride {}x{} groups {}", k_h, k_w,
+                                             p.stride_h, p.stride_w, group)};
+  Requant r = parse_requant(node, n.output(0), out_c, nodes, roles);
+  if (n.input_size() >= 3 && !n.input(2).empty()) {
+    // Bias: acc + bias enters the chain as acc * A + (bias * A + B).
+    const ConstTensor* bias = model_.constant(n.input(2));
+    if (bias == nullptr) fail_at(node, "bias '{}' is not an initializer", n.input(2));
+    if (bias->dims != std::vector<int64_t>{out_c}) {
+      fail_at(node, "bias '{}' of shape {} must have shape [{}]", bias->name, dims_text(bias->dims),
+              out_c);
+    }
+    std::vector<int64_t> bv;
+    for (int o = 0; o < out_c; ++o) {
+      bv.push_back(bias->integer(static_cast<std::size_t>(o),
+                                 fmt::format("{}: node {}: bias", file, model_.node_label(node))));
+    }
+    for (int o = 0; o < out_c; ++o) {
+      int64_t t = 0;
+      if (!checked_mul(bv[o], r.a[o], t) || !checked_add(r.b[o], t, r.b[o])) {
+        fail_at(node, "bias folding overflows int64");
+      }
+    }
+  }
+  if (std::abs(r.m) >= (int64_t{1} << 31)) fail_at(node, "requant multiplier {} is too large", r.m);
+  for (int o = 0; o < out_c; ++o) {
+    if (std::abs(r.a[o]) >= (int64_t{1} << 31) || std::abs(r.b[o]) >= (int64_t{1} << 61)) {
+      fail_at(node, "requant parameters of channel {} exceed the int64 contract", o);
+    }
+  }
+  if (dialect_ == ir::Dialect::nemo) {
+    op.rq = kernels::Requant::from_nemo(r.a, r.b, r.m, r.shift, r.lo, r.hi);
+  } else {
+    std::vector<int64_t> mul(r.a), add(r.b);
+    for (int o = 0; o < out_c; ++o) {
+      mul[o] *= r.m;
+      add[o] *= r.m;
+    }
+    op.rq = kernels::Requant::from_quantlab(std::move(mul), std::move(add), r.shift, r.lo, r.hi);
+  }
+  const std::string problem = kernels::validate_requant(op.rq, out_c);
+  if (!problem.empty()) fail_at(node, "{}", problem);
+  p.out_type = *clamp_dtype(r.lo, r.hi);
+  op.params = p;
+  add_op(std::move(op), ir::Tensor{r.end_value, {p.out_h, p.out_w, p.out_c}, p.out_type, 0.0},
+         nodes, roles);
+}
+
+}  // namespace wren::frontend
