@@ -66,14 +66,8 @@ TEST(DataPath, EnvironmentVariableComesFirst) {
 }
 
 TEST(DataPath, MissingDataNamesWhatWasSearched) {
-  try {
-    wren::find_data("models/does-not-exist-anywhere");
-    FAIL() << "found a file that does not exist";
-  } catch (const wren::Error& e) {
-    EXPECT_EQ(e.code(), wren::ErrorCode::io);
-    EXPECT_NE(std::string(e.what()).find("does-not-exist-anywhere"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("WREN_DATA_DIR"), std::string::npos);
-  }
+  wren::test::expect_error([] { wren::find_data("models/does-not-exist-anywhere"); },
+                           wren::ErrorCode::io, {"does-not-exist-anywhere", "WREN_DATA_DIR"});
 }
 
 TEST(OwnData, InstalledLocationComesBeforeTheSourceTree) {
@@ -124,12 +118,9 @@ TEST(AtomicFile, UncommittedWriteLeavesOldContentAndNoTemporary) {
 }
 
 TEST(AtomicFile, UnwritableDirectoryIsAnIoError) {
-  try {
-    wren::write_file_atomic("/nonexistent-dir-for-wren/out.txt", std::string_view("x"));
-    FAIL();
-  } catch (const wren::Error& e) {
-    EXPECT_EQ(e.code(), wren::ErrorCode::io);
-  }
+  wren::test::expect_error(
+      [] { wren::write_file_atomic("/nonexistent-dir-for-wren/out.txt", std::string_view("x")); },
+      wren::ErrorCode::io, "/nonexistent-dir-for-wren/out.txt");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <random>
 #include <set>
 
+#include "expect_error.h"
 #include "onnx_eval.h"
 #include "synthetic_net.h"
 #include "wren/base/error.h"
@@ -131,14 +132,8 @@ TEST(SyntheticNet, ForcedDialectMatchesDetection) {
   const ir::Graph forced = frontend::import_onnx(path, with_dialect(ir::Dialect::quantlab));
   EXPECT_EQ(ir::to_text(detected), ir::to_text(forced));
   // The other dialect's pattern does not fit: an error naming the node where it broke.
-  try {
-    frontend::import_onnx(path, with_dialect(ir::Dialect::nemo));
-    ADD_FAILURE() << "nemo lowering accepted a quantlab model";
-  } catch (const wren::Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_model);
-    EXPECT_NE(std::string(e.what()).find("(Div)"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("nemo pattern"), std::string::npos) << e.what();
-  }
+  expect_error([&] { frontend::import_onnx(path, with_dialect(ir::Dialect::nemo)); },
+               ErrorCode::invalid_model, {"(Div)", "nemo pattern"});
   fs::remove(path);
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.h"
 #include "wren/base/error.h"
 
 namespace wren::hostile {
@@ -34,17 +35,6 @@ std::optional<Failure> failure_of(Body&& body) {
 
 inline bool one_line(const std::string& s) {
   return !s.empty() && s.find('\n') == std::string::npos;
-}
-
-// `body` must fail with `code`, a one-line message containing `needle`.
-template <class Body>
-void expect_failure(Body&& body, ErrorCode code, const std::string& needle = "") {
-  const std::optional<Failure> f = failure_of(body);
-  ASSERT_TRUE(f.has_value()) << "accepted; expected " << error_code_name(code) << " (" << needle
-                             << ")";
-  EXPECT_EQ(f->code, code) << f->message;
-  EXPECT_TRUE(one_line(f->message)) << f->message;
-  EXPECT_NE(f->message.find(needle), std::string::npos) << f->message;
 }
 
 // Flips `count` single bits of `bytes` at positions spread over the file, one

@@ -25,15 +25,15 @@ TEST(HostileImage, TheGraySeedsLoad) {
 }
 
 TEST(HostileImage, EmptyAndMissingFiles) {
-  expect_failure([] { load({}); }, ErrorCode::invalid_data, "image.img");
-  expect_failure([] { (void)formats::load_gray_image("/nonexistent/wren/frame.png"); },
-                 ErrorCode::io, "frame.png");
+  test::expect_error([] { load({}); }, ErrorCode::invalid_data, "image.img");
+  test::expect_error([] { (void)formats::load_gray_image("/nonexistent/wren/frame.png"); },
+                     ErrorCode::io, "frame.png");
 }
 
 TEST(HostileImage, ColourIsInvalidData) {
   for (const auto& seed : fuzz::seed_files("image", source_dir())) {
     if (seed.name == "colour.png")
-      expect_failure([&] { load(seed.bytes); }, ErrorCode::invalid_data, "grayscale");
+      test::expect_error([&] { load(seed.bytes); }, ErrorCode::invalid_data, "grayscale");
   }
 }
 
@@ -55,11 +55,13 @@ TEST(HostileImage, TruncationsAndBitFlipsAreInvalidDataOrAccepted) {
 TEST(HostileImage, OversizedHeaderIsInvalidData) {
   // A PGM header asking for 2^20 x 2^20 pixels (OpenCV's own limit is 2^30 pixels) with 1 byte of
   // data.
-  expect_failure([] { load(bytes_of("P5\n1048576 1048576\n255\n\x01")); }, ErrorCode::invalid_data);
-  expect_failure([] { load(bytes_of("P5\n4294967296 2\n255\n\x01")); }, ErrorCode::invalid_data);
+  test::expect_error([] { load(bytes_of("P5\n1048576 1048576\n255\n\x01")); },
+                     ErrorCode::invalid_data, {});
+  test::expect_error([] { load(bytes_of("P5\n4294967296 2\n255\n\x01")); }, ErrorCode::invalid_data,
+                     {});
   // Below OpenCV's limit but far above any camera: refused before decoding, by the header.
-  expect_failure([] { load(bytes_of("P5\n# comment\n30000 30000\n255\n\x01")); },
-                 ErrorCode::invalid_data, "30000x30000");
+  test::expect_error([] { load(bytes_of("P5\n# comment\n30000 30000\n255\n\x01")); },
+                     ErrorCode::invalid_data, "30000x30000");
 }
 
 TEST(HostileImage, OversizedPngAndJpegHeadersAreInvalidData) {
@@ -67,15 +69,15 @@ TEST(HostileImage, OversizedPngAndJpegHeadersAreInvalidData) {
   std::vector<uint8_t> png = {0x89, 'P', 'N',  'G',  0x0D, 0x0A, 0x1A, 0x0A, 0,    0,
                               0,    13,  'I',  'H',  'D',  'R',  0,    0,    0x9C, 0x40,
                               0,    0,   0x9C, 0x40, 8,    0,    0,    0,    0};
-  expect_failure([&] { load(png); }, ErrorCode::invalid_data, "40000x40000");
+  test::expect_error([&] { load(png); }, ErrorCode::invalid_data, "40000x40000");
   // SOI, an APP0 segment, then SOF0 declaring 65535 x 65535.
   std::vector<uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xE0, 0,    4,    0, 0, 0xFF, 0xC0, 0,
                                11,   8,    0xFF, 0xFF, 0xFF, 0xFF, 1, 1, 0x11, 0};
-  expect_failure([&] { load(jpeg); }, ErrorCode::invalid_data, "65535x65535");
+  test::expect_error([&] { load(jpeg); }, ErrorCode::invalid_data, "65535x65535");
   // Zero-sized and headerless images.
   png[18] = png[19] = 0;
-  expect_failure([&] { load(png); }, ErrorCode::invalid_data, "0x40000");
-  expect_failure([] { load(bytes_of("GIF89a")); }, ErrorCode::invalid_data, "not a PGM");
+  test::expect_error([&] { load(png); }, ErrorCode::invalid_data, "0x40000");
+  test::expect_error([] { load(bytes_of("GIF89a")); }, ErrorCode::invalid_data, "not a PGM");
 }
 
 }  // namespace

@@ -44,15 +44,15 @@ TEST(HostileOnnx, TheSeedsImport) {
 }
 
 TEST(HostileOnnx, EmptyIsInvalidModel) {
-  expect_failure([] { import_model({}); }, ErrorCode::invalid_model, "empty");
-  expect_failure([] { (void)frontend::check_onnx(write_temp("empty.onnx", {})); },
-                 ErrorCode::invalid_model);
+  test::expect_error([] { import_model({}); }, ErrorCode::invalid_model, "empty");
+  test::expect_error([] { (void)frontend::check_onnx(write_temp("empty.onnx", {})); },
+                     ErrorCode::invalid_model, {});
 }
 
 TEST(HostileOnnx, TruncationsAreInvalidModel) {
   const std::vector<uint8_t> model = seed_files("onnx_import", source_dir()).front().bytes;
   for (const auto& cut : truncations(model, 60))
-    expect_failure([&] { import_model(cut); }, ErrorCode::invalid_model);
+    test::expect_error([&] { import_model(cut); }, ErrorCode::invalid_model, {});
 }
 
 TEST(HostileOnnx, BitFlipsAreInvalidModelOrAccepted) {
@@ -69,8 +69,8 @@ TEST(HostileOnnx, HugeConstantShapeIsInvalidModelWithoutAllocating) {
   init->clear_raw_data();
   init->clear_float_data();
   init->set_raw_data("");
-  expect_failure([&] { import_model(serialized(m)); }, ErrorCode::invalid_model,
-                 "kMaxTensorElements");
+  test::expect_error([&] { import_model(serialized(m)); }, ErrorCode::invalid_model,
+                     "kMaxTensorElements");
 }
 
 TEST(HostileOnnx, HugeInputShapeIsInvalidModel) {
@@ -79,14 +79,15 @@ TEST(HostileOnnx, HugeInputShapeIsInvalidModel) {
       m.mutable_graph()->mutable_input(0)->mutable_type()->mutable_tensor_type()->mutable_shape();
   shape->mutable_dim(2)->set_dim_value(int64_t{1} << 32);  // would wrap to 0 as an int
   shape->mutable_dim(3)->set_dim_value(int64_t{1} << 32);
-  expect_failure([&] { import_model(serialized(m)); }, ErrorCode::invalid_model,
-                 "kMaxInputElements");
+  test::expect_error([&] { import_model(serialized(m)); }, ErrorCode::invalid_model,
+                     "kMaxInputElements");
 }
 
 TEST(HostileOnnx, OversizedFileIsRejectedBeforeReading) {
   const auto big = write_temp("big.onnx", {});
   std::filesystem::resize_file(big, (std::uintmax_t{512} << 20) + 1);  // sparse
-  expect_failure([&] { (void)frontend::import_onnx(big); }, ErrorCode::invalid_model, "size limit");
+  test::expect_error([&] { (void)frontend::import_onnx(big); }, ErrorCode::invalid_model,
+                     "size limit");
   std::filesystem::remove(big);
 }
 
@@ -116,49 +117,53 @@ TEST(HostilePlan, TheSeedsBind) {
 }
 
 TEST(HostilePlan, EmptyTruncatedAndFlippedAreInvalidPlan) {
-  expect_failure([] { bind_bytes({}); }, ErrorCode::invalid_plan, "hostile.wplan");
+  test::expect_error([] { bind_bytes({}); }, ErrorCode::invalid_plan, "hostile.wplan");
   const std::vector<uint8_t> plan = plan_seed();
   for (const auto& cut : truncations(plan, 100))
-    expect_failure([&] { bind_bytes(cut); }, ErrorCode::invalid_plan);
+    test::expect_error([&] { bind_bytes(cut); }, ErrorCode::invalid_plan, {});
   EXPECT_GT(flips_rejected(plan, 300, {ErrorCode::invalid_plan}, bind_bytes), 10);
 }
 
 TEST(HostilePlan, OversizedArenasAreInvalidPlan) {
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.target->l2_bytes = 0xFFFFFFFFu; })); },
-                 ErrorCode::invalid_plan, "l2");
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; })); },
-                 ErrorCode::invalid_plan, "l3");
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.target->l1_bytes = 0xFFFFFFFFu; })); },
-                 ErrorCode::invalid_plan, "l1");
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.target->l2_bytes = 0xFFFFFFFFu; })); },
+      ErrorCode::invalid_plan, "l2");
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; })); },
+      ErrorCode::invalid_plan, "l3");
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.target->l1_bytes = 0xFFFFFFFFu; })); },
+      ErrorCode::invalid_plan, "l1");
 }
 
 TEST(HostilePlan, TensorOutsideL2IsInvalidPlan) {
-  expect_failure(
+  test::expect_error(
       [] { bind_bytes(edited([](fb::PlanT& p) { p.tensors.back()->offset = 0xFFFFFF00u; })); },
-      ErrorCode::invalid_plan);
-  expect_failure(
+      ErrorCode::invalid_plan, {});
+  test::expect_error(
       [] { bind_bytes(edited([](fb::PlanT& p) { p.tensors.back()->bytes = 0xFFFFFFFFu; })); },
-      ErrorCode::invalid_plan);
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.tensors.front()->h = 1 << 30; })); },
-                 ErrorCode::invalid_plan);
+      ErrorCode::invalid_plan, {});
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.tensors.front()->h = 1 << 30; })); },
+      ErrorCode::invalid_plan, {});
 }
 
 TEST(HostilePlan, TileBuffersOutsideL1AreInvalidPlan) {
-  expect_failure(
+  test::expect_error(
       [] {
         bind_bytes(edited([](fb::PlanT& p) {
           p.nodes.front()->tiles.front()->buffers.front()->offset = 0xFFFFFFF0u;
         }));
       },
-      ErrorCode::invalid_plan);
-  expect_failure(
+      ErrorCode::invalid_plan, {});
+  test::expect_error(
       [] {
         bind_bytes(edited([](fb::PlanT& p) {
           p.nodes.front()->tiles.front()->buffers.front()->bytes = 0xFFFFFFF0u;
         }));
       },
-      ErrorCode::invalid_plan);
-  expect_failure(
+      ErrorCode::invalid_plan, {});
+  test::expect_error(
       [] {
         bind_bytes(edited([](fb::PlanT& p) {
           auto& dma = p.nodes.front()->tiles.front()->dma_in;
@@ -170,19 +175,21 @@ TEST(HostilePlan, TileBuffersOutsideL1AreInvalidPlan) {
                               d.count_2(), d.src_stride_2(), d.dst_stride_2());
         }));
       },
-      ErrorCode::invalid_plan);
+      ErrorCode::invalid_plan, {});
 }
 
 TEST(HostilePlan, TileCountsAndKernelIdsOutOfRangeAreInvalidPlan) {
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->kernel = 250; })); },
-                 ErrorCode::invalid_plan, "kernel");
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->tiles.clear(); })); },
-                 ErrorCode::invalid_plan);
-  expect_failure(
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->kernel = 250; })); },
+      ErrorCode::invalid_plan, "kernel");
+  test::expect_error(
+      [] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->tiles.clear(); })); },
+      ErrorCode::invalid_plan, {});
+  test::expect_error(
       [] { bind_bytes(edited([](fb::PlanT& p) { p.nodes.front()->output = 1 << 20; })); },
-      ErrorCode::invalid_plan);
-  expect_failure([] { bind_bytes(edited([](fb::PlanT& p) { p.input = -5; })); },
-                 ErrorCode::invalid_plan);
+      ErrorCode::invalid_plan, {});
+  test::expect_error([] { bind_bytes(edited([](fb::PlanT& p) { p.input = -5; })); },
+                     ErrorCode::invalid_plan, {});
 }
 
 }  // namespace

@@ -29,9 +29,9 @@ void parse_tof(const std::vector<uint8_t>& b) {
 }
 
 TEST(HostileToF, EmptyIsInvalidData) {
-  expect_failure([] { parse_tof({}); }, ErrorCode::invalid_data, "hostile_ToF.csv");
-  expect_failure([] { (void)formats::read_tof_csv(write_temp("empty.csv", {})); },
-                 ErrorCode::invalid_data);
+  test::expect_error([] { parse_tof({}); }, ErrorCode::invalid_data, "hostile_ToF.csv");
+  test::expect_error([] { (void)formats::read_tof_csv(write_temp("empty.csv", {})); },
+                     ErrorCode::invalid_data, {});
 }
 
 TEST(HostileToF, EveryTruncationInsideAFrameIsInvalidData) {
@@ -51,7 +51,7 @@ TEST(HostileToF, EveryTruncationInsideAFrameIsInvalidData) {
         cut.size() + 1 == csv.size()) {
       continue;  // two whole frames without the final newline
     }
-    expect_failure([&] { parse_tof(cut); }, ErrorCode::invalid_data);
+    test::expect_error([&] { parse_tof(cut); }, ErrorCode::invalid_data, {});
     ++checked;
   }
   EXPECT_GT(checked, 150);
@@ -64,13 +64,13 @@ TEST(HostileToF, BitFlipsAreInvalidDataOrAccepted) {
 
 TEST(HostileToF, OversizedLineAndFileAreInvalidData) {
   std::string line = "1000,0,0" + std::string(100, '0') + "\n";
-  expect_failure([&] { parse_tof(bytes_of(line)); }, ErrorCode::invalid_data, "80");
-  expect_failure([] { parse_tof(bytes_of("99999999999999999999999,0,0\n")); },
-                 ErrorCode::invalid_data);
+  test::expect_error([&] { parse_tof(bytes_of(line)); }, ErrorCode::invalid_data, "80");
+  test::expect_error([] { parse_tof(bytes_of("99999999999999999999999,0,0\n")); },
+                     ErrorCode::invalid_data, {});
   // A sparse file just over the size limit: rejected before it is read.
   const auto big = write_temp("big.csv", {});
   std::filesystem::resize_file(big, formats::kToFMaxFileBytes + 1);
-  expect_failure([&] { (void)formats::read_tof_csv(big); }, ErrorCode::invalid_data, "bytes");
+  test::expect_error([&] { (void)formats::read_tof_csv(big); }, ErrorCode::invalid_data, "bytes");
   std::filesystem::remove(big);
 }
 
@@ -81,7 +81,7 @@ void read_golden(const std::vector<uint8_t>& b) {
 }
 
 TEST(HostileGolden, EmptyIsInvalidData) {
-  expect_failure([] { read_golden({}); }, ErrorCode::invalid_data, "empty");
+  test::expect_error([] { read_golden({}); }, ErrorCode::invalid_data, "empty");
 }
 
 TEST(HostileGolden, EveryTruncationIsInvalidData) {
@@ -93,7 +93,7 @@ TEST(HostileGolden, EveryTruncationIsInvalidData) {
     for (const auto& cut : truncations(seed.bytes, 200)) {
       if (cut.size() > last_value + 1)
         continue;  // inside the last value: may still parse to the same number
-      expect_failure([&] { read_golden(cut); }, ErrorCode::invalid_data);
+      test::expect_error([&] { read_golden(cut); }, ErrorCode::invalid_data, {});
     }
   }
 }
@@ -106,12 +106,12 @@ TEST(HostileGolden, BitFlipsAreInvalidDataOrAccepted) {
 }
 
 TEST(HostileGolden, OversizedShapeIsInvalidDataBeforeAnyValue) {
-  expect_failure([] { read_golden(bytes_of("# x (shape [65536, 65536, 65536]),\n1,\n")); },
-                 ErrorCode::invalid_data, "kMaxGoldenElements");
-  expect_failure([] { read_golden(bytes_of("# x (shape [9223372036854775807, 2]),\n1,\n")); },
-                 ErrorCode::invalid_data, "kMaxGoldenElements");
-  expect_failure([] { read_golden(bytes_of("# x (shape [2]),\n1,\n2,\n3,\n")); },
-                 ErrorCode::invalid_data, "more values");
+  test::expect_error([] { read_golden(bytes_of("# x (shape [65536, 65536, 65536]),\n1,\n")); },
+                     ErrorCode::invalid_data, "kMaxGoldenElements");
+  test::expect_error([] { read_golden(bytes_of("# x (shape [9223372036854775807, 2]),\n1,\n")); },
+                     ErrorCode::invalid_data, "kMaxGoldenElements");
+  test::expect_error([] { read_golden(bytes_of("# x (shape [2]),\n1,\n2,\n3,\n")); },
+                     ErrorCode::invalid_data, "more values");
 }
 
 // ---- manifests, fusion tables, target descriptions (TOML) ----
@@ -127,9 +127,9 @@ void parse_target(const std::vector<uint8_t>& b) {
 }
 
 TEST(HostileConfig, EmptyIsInvalidConfig) {
-  expect_failure([] { parse_manifest({}); }, ErrorCode::invalid_config, "hostile.toml");
-  expect_failure([] { parse_fusion({}); }, ErrorCode::invalid_config, "hostile_fusion.toml");
-  expect_failure([] { parse_target({}); }, ErrorCode::invalid_config, "hostile_target.toml");
+  test::expect_error([] { parse_manifest({}); }, ErrorCode::invalid_config, "hostile.toml");
+  test::expect_error([] { parse_fusion({}); }, ErrorCode::invalid_config, "hostile_fusion.toml");
+  test::expect_error([] { parse_target({}); }, ErrorCode::invalid_config, "hostile_target.toml");
 }
 
 TEST(HostileConfig, TruncationsAreInvalidConfigOrAccepted) {
@@ -182,17 +182,17 @@ TEST(HostileConfig, OversizedValuesAreInvalidConfig) {
   const std::size_t key = target.find("bytes", l2);
   const std::size_t eq = target.find('=', key), eol = target.find('\n', eq);
   target.replace(eq + 1, eol - eq - 1, " 99999999999999999999");
-  expect_failure([&] { parse_target(bytes_of(target)); }, ErrorCode::invalid_config,
-                 "hostile_target.toml");
-  expect_failure(
+  test::expect_error([&] { parse_target(bytes_of(target)); }, ErrorCode::invalid_config,
+                     "hostile_target.toml");
+  test::expect_error(
       [] { parse_fusion(bytes_of("[left]\nleft = { agreement = 1e400, yaw = 1.0 }\n")); },
-      ErrorCode::invalid_config);
-  expect_failure(
+      ErrorCode::invalid_config, {});
+  test::expect_error(
       [] {
         parse_manifest(bytes_of("[model]\nfile = \"" + std::string(100000, 'a') +
                                 "\"\n[input]\nwidth = 4294967297\n"));
       },
-      ErrorCode::invalid_config);
+      ErrorCode::invalid_config, {});
 }
 
 }  // namespace

@@ -174,14 +174,11 @@ TEST(ReferenceExecutor, RefusesAnInconsistentGraphInsteadOfReadingOutOfBounds) {
   Graph g = small_graph();
   run_passes(g, standard_passes());
   g.ops[0].weights.pop_back();
-  try {
-    run_reference(g, TensorData::zeros({2, 2, 1}, DType::u8));
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_model);
-    EXPECT_NE(std::string(e.what()).find("has 1 weights, expected 2"), std::string::npos)
-        << e.what();
-  }
+  test::expect_error(
+      [&] {
+        run_reference(g, TensorData::zeros({2, 2, 1}, DType::u8));
+      },
+      ErrorCode::invalid_model, "has 1 weights, expected 2");
 }
 
 }  // namespace

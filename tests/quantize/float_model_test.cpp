@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "expect_error.h"
 #include "float_executor.h"
 #include "float_graph.h"
 #include "onnx_model.h"
@@ -101,13 +102,7 @@ TEST(FloatGraph, NemoModelIsNotFloat) {
 TEST(FloatGraph, UnsupportedOperatorNamesTheNode) {
   // The NEMO export has Cast / Div chains the float reader does not take.
   const OnnxModel m(find_data("models/nemo-dronet/model_int.onnx"));
-  try {
-    (void)read_float_model(m);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_model);
-    EXPECT_NE(std::string(e.what()).find("node '"), std::string::npos) << e.what();
-  }
+  test::expect_error([&] { (void)read_float_model(m); }, ErrorCode::invalid_model, "node '");
 }
 
 }  // namespace

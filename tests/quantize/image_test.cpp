@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "expect_error.h"
 #include "test_data.h"
 #include "wren/base/error.h"
 
@@ -46,32 +47,20 @@ TEST(Image, BadFilesAreOneLineErrorsNamingTheFile) {
   std::filesystem::create_directories(dir);
   const auto bogus = dir / "bogus.png";
   std::ofstream(bogus) << "not an image";
-  try {
-    (void)load_gray_image(bogus);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_data);
-    EXPECT_NE(std::string(e.what()).find("bogus.png"), std::string::npos);
-  }
-  try {
-    (void)load_gray_image(dir / "missing.pgm");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::io);
-  }
+  test::expect_error([&] { (void)load_gray_image(bogus); }, ErrorCode::invalid_data, "bogus.png");
+  test::expect_error([&] { (void)load_gray_image(dir / "missing.pgm"); }, ErrorCode::io,
+                     "missing.pgm");
   // 200x200 is fine, other sizes are not.
   perception::CropParams crop;
   crop.camera_width = 320;
-  try {
-    (void)load_network_input(
-        test::data_dir("data/flights/O0/images") /
-            list_image_files(test::data_dir("data/flights/O0/images")).front().filename(),
-        crop);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_data);
-    EXPECT_NE(std::string(e.what()).find("324x244"), std::string::npos) << e.what();
-  }
+  test::expect_error(
+      [&] {
+        (void)load_network_input(
+            test::data_dir("data/flights/O0/images") /
+                list_image_files(test::data_dir("data/flights/O0/images")).front().filename(),
+            crop);
+      },
+      ErrorCode::invalid_data, "324x244");
   std::filesystem::remove_all(dir);
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 
+#include "expect_error.h"
 #include "shared_graph.h"
 #include "wren/base/error.h"
 #include "wren/frontend/heads.h"
@@ -227,13 +228,8 @@ TEST(Quantize, RejectsCalibrationImagesOfTheWrongSize) {
   }
   QuantizeOptions o;
   o.calibration = {dir};
-  try {
-    (void)quantize_onnx(test::float_model(), o);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_data);
-    EXPECT_NE(std::string(e.what()).find("small.pgm"), std::string::npos) << e.what();
-  }
+  test::expect_error([&] { (void)quantize_onnx(test::float_model(), o); }, ErrorCode::invalid_data,
+                     "small.pgm");
   std::filesystem::remove_all(dir);
 }
 
