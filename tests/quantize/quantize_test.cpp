@@ -199,22 +199,15 @@ TEST(Quantize, BestEstimatorIsTheBestScoreOnCalibration) {
 }
 
 TEST(Quantize, NeedsCalibrationImages) {
-  try {
-    (void)quantize_onnx(test::float_model(), QuantizeOptions{});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::usage);
-    EXPECT_NE(std::string(e.what()).find("--calib"), std::string::npos);
-  }
+  test::expect_error([] { (void)quantize_onnx(test::float_model(), QuantizeOptions{}); },
+                     ErrorCode::usage,
+                     {"pulp_dronet_v2.onnx", "calibration images", "none were given"});
 }
 
 TEST(Quantize, ImportOnnxDetectsTheFloatModel) {
-  try {
-    (void)import_onnx(test::float_model());
-    FAIL() << "a float model without calibration images must be refused";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--calib"), std::string::npos) << e.what();
-  }
+  // A float model without calibration images is refused, naming what is missing.
+  test::expect_error([] { (void)import_onnx(test::float_model()); }, ErrorCode::usage,
+                     {"pulp_dronet_v2.onnx", "calibration images"});
 }
 
 TEST(Quantize, RejectsCalibrationImagesOfTheWrongSize) {

@@ -45,7 +45,7 @@ ir::Dialect detect_dialect(const OnnxModel& m) {
          "{}: cannot detect the dialect: the chain from node {} is {}, neither a NEMO chain (Mul "
          "-> Add "
          "-> Cast -> Mul -> Div -> Clip) nor a Quantlab one (Mul -> Add -> Div -> Floor -> Clip); "
-         "float models need calibration, or force one with --dialect",
+         "float models need calibration images, an integer model may name its dialect",
          m.path().string(), m.node_label(i), seen);
   }
   fail(ErrorCode::invalid_model, "{}: cannot detect the dialect: the model has no Conv node",

@@ -199,7 +199,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
                                       const QuantizeOptions& options, const ir::PassHooks& hooks) {
   if (options.calibration.empty()) {
     fail(ErrorCode::usage,
-         "{}: a float model needs calibration images to be quantized (--calib DIR)",
+         "{}: a float model needs calibration images to be quantized, and none were given",
          model.string());
   }
   if (!(options.input_scale > 0.0)) fail(ErrorCode::usage, "input scale must be positive");
