@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "expect_error.h"
 #include "wren/base/atomic_file.h"
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
@@ -65,14 +66,28 @@ TEST(DataPath, EnvironmentVariableComesFirst) {
 }
 
 TEST(DataPath, MissingDataNamesWhatWasSearched) {
-  try {
-    wren::find_data("models/does-not-exist-anywhere");
-    FAIL() << "found a file that does not exist";
-  } catch (const wren::Error& e) {
-    EXPECT_EQ(e.code(), wren::ErrorCode::io);
-    EXPECT_NE(std::string(e.what()).find("does-not-exist-anywhere"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("WREN_DATA_DIR"), std::string::npos);
-  }
+  wren::test::expect_error([] { wren::find_data("models/does-not-exist-anywhere"); },
+                           wren::ErrorCode::io, {"does-not-exist-anywhere", "WREN_DATA_DIR"});
+}
+
+TEST(OwnData, InstalledLocationComesBeforeTheSourceTree) {
+  const auto roots = wren::own_data_search_path();
+  ASSERT_EQ(roots.size(), 2u);
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  EXPECT_EQ(roots[0], (exe.parent_path() / ".." / "share" / "wren").lexically_normal());
+  EXPECT_EQ(roots[1], wren::test::source_dir());
+}
+
+TEST(OwnData, BuildTreeBinaryFindsTheSourceTreeCopy) {
+  // This test binary is not installed: no share/wren next to it.
+  EXPECT_EQ(wren::find_own_data("models/targets/gap8.toml"),
+            (wren::test::source_dir() / "models" / "targets" / "gap8.toml").lexically_normal());
+}
+
+TEST(OwnData, MissingFileNamesEveryPlaceSearched) {
+  wren::test::expect_error(
+      [] { wren::find_own_data("models/targets/no-such-target.toml"); }, wren::ErrorCode::io,
+      {"models/targets/no-such-target.toml", "share/wren", wren::test::source_dir().string()});
 }
 
 TEST(AtomicFile, CommitRenamesIntoPlace) {
@@ -103,12 +118,9 @@ TEST(AtomicFile, UncommittedWriteLeavesOldContentAndNoTemporary) {
 }
 
 TEST(AtomicFile, UnwritableDirectoryIsAnIoError) {
-  try {
-    wren::write_file_atomic("/nonexistent-dir-for-wren/out.txt", std::string_view("x"));
-    FAIL();
-  } catch (const wren::Error& e) {
-    EXPECT_EQ(e.code(), wren::ErrorCode::io);
-  }
+  wren::test::expect_error(
+      [] { wren::write_file_atomic("/nonexistent-dir-for-wren/out.txt", std::string_view("x")); },
+      wren::ErrorCode::io, "/nonexistent-dir-for-wren/out.txt");
 }
 
 }  // namespace

@@ -1,16 +1,19 @@
 // The float front end: BatchNormalization folding against the unfolded
 // graph, and wren's Eigen float executor against OpenCV DNN.
+#include "wren/frontend/float_model.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 
+#include "expect_error.h"
 #include "float_executor.h"
 #include "float_graph.h"
 #include "onnx_model.h"
 #include "test_data.h"
 #include "wren/base/error.h"
-#include "wren/frontend/float_reference.h"
+#include "wren/evaluation/float_reference.h"
 
 namespace wren::frontend {
 namespace {
@@ -79,7 +82,7 @@ TEST(FloatGraph, BatchNormFoldingMatchesUnfoldedEvaluation) {
 }
 
 TEST(FloatExecutor, MatchesOpenCvDnn) {
-  OpenCvReference cv(test::float_model());
+  evaluation::OpenCvReference cv(test::float_model());
   const FloatModel eigen(test::float_model());
   for (const auto& img : some_images()) {
     const HeadValues a = cv.run(img, kInputScale);
@@ -99,13 +102,7 @@ TEST(FloatGraph, NemoModelIsNotFloat) {
 TEST(FloatGraph, UnsupportedOperatorNamesTheNode) {
   // The NEMO export has Cast / Div chains the float reader does not take.
   const OnnxModel m(find_data("models/nemo-dronet/model_int.onnx"));
-  try {
-    (void)read_float_model(m);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_model);
-    EXPECT_NE(std::string(e.what()).find("node '"), std::string::npos) << e.what();
-  }
+  test::expect_error([&] { (void)read_float_model(m); }, ErrorCode::invalid_model, "node '");
 }
 
 }  // namespace

@@ -6,10 +6,11 @@
 #include <fstream>
 #include <set>
 
+#include "expect_error.h"
 #include "shared_graph.h"
 #include "wren/base/error.h"
+#include "wren/frontend/heads.h"
 #include "wren/frontend/import.h"
-#include "wren/frontend/ptq_accuracy.h"
 #include "wren/ir/text.h"
 #include "wren/kernels/add.h"
 #include "wren/kernels/conv2d.h"
@@ -198,22 +199,15 @@ TEST(Quantize, BestEstimatorIsTheBestScoreOnCalibration) {
 }
 
 TEST(Quantize, NeedsCalibrationImages) {
-  try {
-    (void)quantize_onnx(test::float_model(), QuantizeOptions{});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::usage);
-    EXPECT_NE(std::string(e.what()).find("--calib"), std::string::npos);
-  }
+  test::expect_error([] { (void)quantize_onnx(test::float_model(), QuantizeOptions{}); },
+                     ErrorCode::usage,
+                     {"pulp_dronet_v2.onnx", "calibration images", "none were given"});
 }
 
 TEST(Quantize, ImportOnnxDetectsTheFloatModel) {
-  try {
-    (void)import_onnx(test::float_model());
-    FAIL() << "a float model without calibration images must be refused";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--calib"), std::string::npos) << e.what();
-  }
+  // A float model without calibration images is refused, naming what is missing.
+  test::expect_error([] { (void)import_onnx(test::float_model()); }, ErrorCode::usage,
+                     {"pulp_dronet_v2.onnx", "calibration images"});
 }
 
 TEST(Quantize, RejectsCalibrationImagesOfTheWrongSize) {
@@ -227,13 +221,8 @@ TEST(Quantize, RejectsCalibrationImagesOfTheWrongSize) {
   }
   QuantizeOptions o;
   o.calibration = {dir};
-  try {
-    (void)quantize_onnx(test::float_model(), o);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_data);
-    EXPECT_NE(std::string(e.what()).find("small.pgm"), std::string::npos) << e.what();
-  }
+  test::expect_error([&] { (void)quantize_onnx(test::float_model(), o); }, ErrorCode::invalid_data,
+                     "small.pgm");
   std::filesystem::remove_all(dir);
 }
 

@@ -16,7 +16,8 @@
 #include "ptq_rounding.h"
 #include "wren/base/error.h"
 #include "wren/formats/image.h"
-#include "wren/frontend/ptq_accuracy.h"
+#include "wren/frontend/float_model.h"
+#include "wren/frontend/heads.h"
 #include "wren/kernels/conv2d_maxpool.h"
 
 namespace wren::frontend {
@@ -198,7 +199,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
                                       const QuantizeOptions& options, const ir::PassHooks& hooks) {
   if (options.calibration.empty()) {
     fail(ErrorCode::usage,
-         "{}: a float model needs calibration images to be quantized (--calib DIR)",
+         "{}: a float model needs calibration images to be quantized, and none were given",
          model.string());
   }
   if (!(options.input_scale > 0.0)) fail(ErrorCode::usage, "input scale must be positive");
