@@ -6,11 +6,13 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "wren/base/data_path.h"
 #include "wren/base/error.h"
+#include "wren/perception/parameters.h"
 
 namespace wren::formats {
 
@@ -18,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using perception::Direction;
+using namespace perception::parameters;  // the description: kNodes, kMode, field kinds
 
 std::string read_text(const fs::path& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
@@ -87,6 +90,17 @@ class Section {
     }
   }
 
+  // read(), then the value must lie in `range`.
+  template <typename T>
+  void read(std::string_view key, T& value, const perception::parameters::Range& range) {
+    if (!has(key)) return;
+    read(key, value);
+    if (!range.contains(static_cast<double>(value))) {
+      fail(ErrorCode::invalid_config, "{}: {} must be {}, got {}", origin_, where(key),
+           range.text(), value);
+    }
+  }
+
   // Reads a string key and maps it through `parse`; `choices` names the options.
   template <typename E, typename Parse>
   void read_enum(std::string_view key, E& value, Parse parse, std::string_view choices) {
@@ -140,6 +154,34 @@ const toml::table* section_table(const toml::table& root, std::string_view name,
   return node->as_table();
 }
 
+// Reads the fields of one node (or group) from its section; `load_table`
+// reads the fusion table file the manifest names. Arrays are derived from
+// the node's other fields once all are read.
+template <typename Fields, typename Struct, typename LoadTable>
+void read_fields(Section& section, const Fields& fields, Struct& s, const LoadTable& load_table) {
+  for_each_field(fields, [&](const auto& field) {
+    using Field = std::remove_cvref_t<decltype(field)>;
+    if constexpr (is_group_v<Field>) {
+      read_fields(section, field.fields, field.get(s), load_table);
+    } else if constexpr (is_choice_v<Field>) {
+      section.read_enum(
+          field.key, field.get(s), [&](std::string_view t) { return field.parse(t); },
+          field.choices());
+    } else if constexpr (is_cells_v<Field>) {
+      if (section.has(field.key)) {
+        std::string file;
+        section.read(field.key, file);
+        field.get(s) = load_table(file);
+      }
+    } else if constexpr (!is_array_v<Field>) {
+      section.read(field.key, field.get(s), field.range);
+    }
+  });
+  for_each_field(fields, [&](const auto& field) {
+    if constexpr (is_array_v<decltype(field)>) field.get(s) = field.derive(s);
+  });
+}
+
 std::optional<ModelDialect> parse_dialect(std::string_view name) {
   for (auto d : {ModelDialect::nemo, ModelDialect::quantlab, ModelDialect::float_onnx}) {
     if (name == dialect_name(d)) return d;
@@ -176,10 +218,10 @@ std::string_view normalisation_name(InputNormalisation normalisation) {
 ModelManifest parse_manifest(std::string_view text, const fs::path& origin_path) {
   const std::string origin = origin_path.string();
   const toml::table root = parse_toml(text, origin);
-  static constexpr std::string_view kSections[] = {
-      "model", "input", "outputs", "perception", "local_perception", "fusion", "control", "filter"};
+  std::set<std::string_view> known = {"model", kModeSection};
+  for_each_node([&](const auto& node) { known.insert(node.section); });
   for (const auto& [key, node] : root) {
-    if (std::find(std::begin(kSections), std::end(kSections), key.str()) == std::end(kSections)) {
+    if (!known.contains(key.str())) {
       fail(ErrorCode::invalid_config, "{}: unknown section [{}]", origin, key.str());
     }
   }
@@ -202,79 +244,32 @@ ModelManifest parse_manifest(std::string_view text, const fs::path& origin_path)
          origin);
   }
 
-  Section input = section("input");
-  input.read("camera_width", p.crop.camera_width);
-  input.read("camera_height", p.crop.camera_height);
-  input.read("crop_top", p.crop.top);
-  input.read("crop_left", p.crop.left);
-  input.read("width", p.crop.width);
-  input.read("height", p.crop.height);
+  // Every perception parameter through its description; then what only
+  // the manifest has: the input normalisation and whether it states the quantum.
+  std::map<std::string_view, Section> sections;
+  sections.emplace(kModeSection, section(kModeSection));
+  for_each_node([&](const auto& node) { sections.emplace(node.section, section(node.section)); });
+  Section& mode = sections.at(kModeSection);
+  mode.read_enum(
+      kMode.key, kMode.get(p), [](std::string_view t) { return kMode.parse(t); }, kMode.choices());
+  for_each_node([&](const auto& node) {
+    read_fields(sections.at(node.section), node.fields, node.get(p), [&](const std::string& t) {
+      m.fusion_table_file = (origin_path.parent_path() / t).lexically_normal();
+      return load_fusion_table(m.fusion_table_file);
+    });
+  });
+  Section& input = sections.at(kCrop.section);
   input.read_enum("normalisation", m.normalisation, parse_normalisation, "none, unit");
-  input.finish();
-
-  Section outputs = section("outputs");
-  if (outputs.has("quantum")) {
-    float q = 0.0f;
-    outputs.read("quantum", q);
-    m.output_quantum = q;
-    p.decode.quantum = q;
+  if (sections.at(kDecode.section).has("quantum")) {
+    m.output_quantum = p.decode.quantum;
   } else if (m.dialect != ModelDialect::float_onnx) {
     fail(ErrorCode::invalid_config,
          "{}: missing key 'outputs.quantum' (the {} dialect's ONNX does not carry it)", origin,
          dialect_name(m.dialect));
   }
-  outputs.read("steering_index", p.decode.steering_index);
-  outputs.read("collision_index", p.decode.collision_index);
-  outputs.read("collision_sigmoid", p.decode.collision_sigmoid);
-  outputs.read("collision_quantum", p.decode.collision_quantum);
-  outputs.finish();
-
-  Section perception_section = section("perception");
-  perception_section.read_enum("mode", p.mode, perception::parse_mode, "fused, global, local");
-  perception_section.finish();
-
-  Section local = section("local_perception");
-  local.read("sigma", p.local.sigma);
-  local.read("max_range_mm", p.local.max_range_mm);
-  local.read_enum("invalid_zones", p.local.invalid_zones, perception::parse_invalid_zone_policy,
-                  "max_range, zero, nearest_valid, as_reported");
-  local.read_enum("tie_break", p.local.tie_break, perception::parse_tie_break,
-                  "row_major_first, nearest_centre");
-  local.finish();
-
-  Section fusion = section("fusion");
-  fusion.read("eta", p.fusion.eta);
-  if (fusion.has("table")) {
-    std::string table;
-    fusion.read("table", table);
-    m.fusion_table_file = (origin_path.parent_path() / table).lexically_normal();
-    p.fusion.table = load_fusion_table(m.fusion_table_file);
-  }
-  fusion.finish();
-
-  Section control = section("control");
-  control.read("target_speed_mps", p.control.target_speed_mps);
-  control.read("max_yaw_rate_dps", p.control.max_yaw_rate_dps);
-  control.read("target_height_m", p.control.target_height_m);
-  control.read("react_mm", p.control.staircase.react_mm);
-  control.read("slow_mm", p.control.staircase.slow_mm);
-  control.read("stop_mm", p.control.staircase.stop_mm);
-  control.read("level_far", p.control.staircase.level_far);
-  control.read("level_react", p.control.staircase.level_react);
-  control.read("level_slow", p.control.staircase.level_slow);
-  control.read("level_stop", p.control.staircase.level_stop);
-  control.finish();
-
-  Section filter = section("filter");
-  filter.read("low_pass", p.filter.low_pass);
-  filter.read("alpha_forward", p.filter.alpha_forward);
-  filter.read("alpha_yaw", p.filter.alpha_yaw);
-  filter.read("emergency_brake", p.filter.emergency_brake);
-  filter.read("brake_collision", p.filter.brake_collision);
-  filter.finish();
+  for (const auto& [name, s] : sections) s.finish();
 
   try {
-    p.local.kernel_q15 = perception::gaussian_kernel_q15(p.local.sigma);
     perception::validate_perception(p);
   } catch (const Error& e) {
     fail(e.code(), "{}: {}", origin, e.what());

@@ -4,20 +4,19 @@
 #include <cstddef>
 
 #include "wren/base/error.h"
+#include "wren/perception/parameters.h"
 
 namespace wren::perception {
 
 void validate_crop(const CropParams& p) {
-  if (p.width <= 0 || p.height <= 0 || p.camera_width <= 0 || p.camera_height <= 0) {
-    fail(ErrorCode::invalid_config, "crop: sizes must be positive (camera {}x{}, output {}x{})",
-         p.camera_width, p.camera_height, p.width, p.height);
-  }
-  if (p.top < 0 || p.left < 0 || p.top + p.height > p.camera_height ||
-      p.left + p.width > p.camera_width) {
+  // The window first: its message says where the window lies.
+  if (p.top < 0 || p.left < 0 || int64_t{p.top} + p.height > p.camera_height ||
+      int64_t{p.left} + p.width > p.camera_width) {
     fail(ErrorCode::invalid_config,
          "crop: window {}x{} at row {}, column {} does not fit in the {}x{} camera frame", p.width,
          p.height, p.top, p.left, p.camera_width, p.camera_height);
   }
+  parameters::check_ranges(parameters::kCrop, p);
 }
 
 void crop_camera_frame(std::span<const uint8_t> pixels, int32_t width, int32_t height,

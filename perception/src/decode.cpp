@@ -4,23 +4,16 @@
 #include <cmath>
 
 #include "wren/base/error.h"
+#include "wren/perception/parameters.h"
 
 namespace wren::perception {
 
 void validate_decode(const DecodeParams& p) {
-  if (!std::isfinite(p.quantum) || p.quantum <= 0.0f) {
-    fail(ErrorCode::invalid_config, "decode: output quantum must be a positive number, got {}",
-         p.quantum);
-  }
-  if (!std::isfinite(p.collision_quantum) || p.collision_quantum < 0.0f) {
+  parameters::check_ranges(parameters::kDecode, p);
+  if (p.steering_index == p.collision_index) {
     fail(ErrorCode::invalid_config,
-         "decode: collision quantum must be 0 (same as quantum) or a positive number, got {}",
-         p.collision_quantum);
-  }
-  if (p.steering_index < 0 || p.collision_index < 0 || p.steering_index == p.collision_index) {
-    fail(ErrorCode::invalid_config,
-         "decode: head indices must be distinct and non-negative (steering {}, collision {})",
-         p.steering_index, p.collision_index);
+         "decode: head indices must be distinct (steering {}, collision {})", p.steering_index,
+         p.collision_index);
   }
 }
 

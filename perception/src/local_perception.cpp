@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "wren/base/error.h"
+#include "wren/perception/parameters.h"
 
 namespace wren::perception {
 
@@ -59,7 +60,7 @@ std::optional<ArgmaxTieBreak> parse_tie_break(std::string_view name) {
 }
 
 GaussianKernelQ15 gaussian_kernel_q15(float sigma) {
-  if (!(sigma > 0.0f) || !(sigma <= 1000.0f)) {
+  if (!(sigma > 0.0f) || !(sigma <= kMaxGaussianSigma)) {
     fail(ErrorCode::invalid_config, "local perception: Gaussian sigma must be in (0, 1000], got {}",
          sigma);
   }
@@ -91,10 +92,7 @@ LocalPerceptionParams local_perception_params(float sigma) {
 }
 
 void validate_local_perception(const LocalPerceptionParams& p) {
-  if (p.max_range_mm < 1 || p.max_range_mm > kMaxRangeLimitMm) {
-    fail(ErrorCode::invalid_config, "local perception: max_range_mm must be in [1, {}], got {}",
-         kMaxRangeLimitMm, p.max_range_mm);
-  }
+  parameters::check_ranges(parameters::kLocalPerception, p);
   int64_t total = 0;
   for (size_t i = 0; i < p.kernel_q15.size(); ++i) {
     if (p.kernel_q15[i] < 0) {

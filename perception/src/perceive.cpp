@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "wren/base/error.h"
+#include "wren/perception/parameters.h"
 
 namespace wren::perception {
 
@@ -27,9 +28,7 @@ void validate_perception(const PerceptionParams& params) {
   validate_crop(params.crop);
   validate_decode(params.decode);
   validate_local_perception(params.local);
-  if (!(params.fusion.eta >= 0.0f && params.fusion.eta < 1.0f)) {
-    fail(ErrorCode::invalid_config, "fusion: eta must be in [0, 1), got {}", params.fusion.eta);
-  }
+  parameters::check_ranges(parameters::kFusion, params.fusion);
   validate_fusion_table(params.fusion.table, "fusion table");
   validate_control(params.control, params.filter);
 }

@@ -28,14 +28,4 @@ int CnnStep::input_height() const {
   return executor_.input_tensor().h;
 }
 
-perception::DecodeParams CnnStep::decode_params(float quantum, float collision_quantum) const {
-  perception::DecodeParams d;
-  d.quantum = quantum;
-  d.collision_quantum = collision_quantum;
-  d.steering_index = executor_.plan().steering_index;
-  d.collision_index = executor_.plan().collision_index;
-  d.collision_sigmoid = executor_.plan().collision_sigmoid;
-  return d;
-}
-
 }  // namespace wren::replay

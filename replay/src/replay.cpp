@@ -29,8 +29,6 @@ namespace p = perception;
 
 namespace {
 
-constexpr float kDefaultQuantum = 0.0006f;
-
 // The temporary output folder: removed on destruction unless released.
 class TempDir {
  public:
@@ -55,36 +53,22 @@ class TempDir {
 };
 
 p::PerceptionParams load_params(const ReplayOptions& o, const CnnStep& cnn) {
-  p::PerceptionParams params;
-  std::optional<float> quantum;
-  float collision_quantum = 0.0f;
+  std::optional<runtime::ManifestPerception> manifest;
   if (!o.manifest.empty()) {
     const formats::ModelManifest m = formats::load_manifest(o.manifest);
-    params = m.perception;
-    quantum = m.output_quantum;
-    collision_quantum = m.perception.decode.collision_quantum;
-  } else if (const LoadedPlan loaded = load_plan_file(o.plan);
-             loaded->post_nodes() != nullptr && loaded->post_nodes()->size() > 0) {
-    // A plan compiled with --manifest carries its perception: replay what it would fly.
-    params = runtime::read_post_nodes(*loaded.plan(), o.plan.string());
-    quantum = params.decode.quantum;
-    collision_quantum = params.decode.collision_quantum;
+    manifest = runtime::ManifestPerception{m.perception, m.output_quantum.has_value(),
+                                           o.manifest.string()};
   }
-  if (!quantum) {
-    // No quantum given: the plan's own output scales (float_ptq), or the default.
-    const std::optional<runtime::OutputQuanta> quanta =
-        runtime::output_quanta(cnn.executor().plan());
-    quantum = quanta ? quanta->steering : kDefaultQuantum;
-    if (quanta) collision_quantum = quanta->collision;
-  }
-  params.decode = cnn.decode_params(*quantum, collision_quantum);
-  if (params.crop.width != cnn.input_width() || params.crop.height != cnn.input_height()) {
+  const LoadedPlan loaded = load_plan_file(o.plan);
+  const runtime::ResolvedPerception r = runtime::resolve_perception(
+      *loaded.plan(), cnn.executor().plan(), o.plan.string(), manifest ? &*manifest : nullptr);
+  const p::CropParams& crop = r.params.crop;
+  if (crop.width != cnn.input_width() || crop.height != cnn.input_height()) {
     fail(ErrorCode::invalid_config, "{}: crop {}x{} but the plan {} takes {}x{}",
-         o.manifest.empty() ? std::string("default parameters") : o.manifest.string(),
-         params.crop.width, params.crop.height, o.plan.string(), cnn.input_width(),
-         cnn.input_height());
+         r.params_source == "default" ? std::string("default parameters") : r.params_source,
+         crop.width, crop.height, o.plan.string(), cnn.input_width(), cnn.input_height());
   }
-  return params;
+  return r.params;
 }
 
 double camera_fps(const std::vector<CameraFrame>& frames) {

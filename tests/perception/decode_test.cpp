@@ -87,7 +87,7 @@ TEST(Decode, RejectsBadParamsAndShortOutputs) {
   p = DecodeParams{};
   p.collision_quantum = -1.0f;
   test::expect_error([&] { validate_decode(p); }, ErrorCode::invalid_config,
-                     {"collision quantum", "-1"});
+                     {"collision_quantum", "-1"});
   p = DecodeParams{};
   p.collision_index = 0;
   test::expect_error([&] { validate_decode(p); }, ErrorCode::invalid_config, {"distinct"});

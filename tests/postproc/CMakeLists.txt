@@ -3,7 +3,9 @@ wren_add_test(wren_postproc_tests
   equivalence_test.cpp
   corrupt_test.cpp
   decode_nemo_test.cpp
-  report_test.cpp)
+  report_test.cpp
+  parameters_test.cpp
+  resolve_test.cpp)
 target_link_libraries(wren_postproc_tests PRIVATE wren_runtime wren_backend wren_frontend
                       wren_formats wren_perception wren_schema)
 

@@ -14,8 +14,9 @@
 // `--flight-tof` pairs each flight camera frame (FLIGHT/images/<t>.jpeg) with
 // the ToF frame of FLIGHT/state_ToF.csv nearest in time (images outside a
 // flight folder are left out of the command share). The perception
-// parameters are the plan's post nodes (wren compile --manifest), else the
-// defaults with the plan's output scale as quantum.
+// parameters are runtime::resolve_perception's without a manifest: the plan's
+// post nodes (wren compile --manifest), else the defaults with the plan's
+// output scale as quantum.
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -195,13 +196,9 @@ Measurement measure(const AccuracyCliOptions& o, const PlanSource& source) {
     fail(ErrorCode::invalid_plan, "{}: input '{}' is not a u8 grayscale image", o.model, in.name);
   const double input_scale = in.scale > 0.0 ? in.scale : 1.0 / 255.0;
 
-  perception::PerceptionParams params;
-  if (source.plan->post_nodes() != nullptr && source.plan->post_nodes()->size() > 0) {
-    params = runtime::read_post_nodes(*source.plan.plan(), o.model);
-  } else {
-    params.decode.quantum = quanta->steering;
-    params.decode.collision_quantum = quanta->collision;
-  }
+  // The same precedence as run and replay (runtime/post_process.h), no manifest.
+  const perception::PerceptionParams params =
+      runtime::resolve_perception(*source.plan.plan(), plan, o.model, nullptr).params;
 
   std::vector<fs::path> entries(o.images.begin(), o.images.end());
   const std::vector<fs::path> images = formats::expand_image_paths(entries);

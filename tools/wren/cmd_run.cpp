@@ -4,9 +4,11 @@
 // a grayscale PGM/PNG/JPEG (200x200, or a 324x244 camera frame cropped as
 // the manifest says) or a DORY input.txt. `--dump DIR` writes every layer in
 // DORY's golden format (out_layer{i}.txt), each file atomically.
-// A plan compiled with --manifest carries the perception post nodes: then the
-// crop and decode come from the plan, and `--tof FILE --frame K|--time-ms T
-// [--perception fused|global|local]` runs the whole chain on that ToF frame.
+// The crop, decode and perception parameters come from
+// runtime::resolve_perception: --manifest, else the plan's post nodes (wren
+// compile --manifest), else the defaults. With parameters from either,
+// `--tof FILE --frame K|--time-ms T [--perception fused|global|local]` runs
+// the whole chain on that ToF frame.
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -20,6 +22,7 @@
 #include "run_input.h"
 #include "wren/base/error.h"
 #include "wren/formats/dory_golden.h"
+#include "wren/formats/manifest.h"
 #include "wren/frontend/golden.h"
 #include "wren/perception/decode.h"
 #include "wren/runtime/executor.h"
@@ -60,36 +63,25 @@ void run_plan(const RunOptions& o) {
   options.checked = o.checked;
   options.keep_layer_outputs = !o.dump.empty();
   runtime::Executor ex(fs::path(o.plan), options);
-  InputContext context = input_context(o.manifest);
-  // Post nodes in the plan override the manifest's crop and decode.
-  std::optional<runtime::PostProcess> post;
-  {
-    const LoadedPlan loaded = load_plan_file(o.plan);
-    if (loaded->post_nodes() != nullptr && loaded->post_nodes()->size() > 0) {
-      post.emplace(*loaded.plan(), o.plan);
-    }
+  const runtime::BoundPlan& plan = ex.plan();
+  // One precedence for run, replay and accuracy (runtime/post_process.h).
+  std::optional<runtime::ManifestPerception> manifest;
+  if (!o.manifest.empty()) {
+    const formats::ModelManifest m = formats::load_manifest(o.manifest);
+    manifest = runtime::ManifestPerception{m.perception, m.output_quantum.has_value(), o.manifest};
   }
-  if (post) {
-    context.crop = post->params().crop;
-    context.quantum = post->params().decode.quantum;
-    context.quantum_source = "plan";
-    context.quantum_note.clear();
-  } else if (!o.tof.tof.empty()) {
+  const LoadedPlan loaded = load_plan_file(o.plan);
+  const runtime::ResolvedPerception resolved =
+      runtime::resolve_perception(*loaded.plan(), plan, o.plan, manifest ? &*manifest : nullptr);
+  if (!o.tof.tof.empty() && resolved.params_source == "default") {
     fail(ErrorCode::usage,
-         "{}: --tof needs a plan with perception post nodes (wren compile "
-         "--manifest)",
+         "{}: --tof needs perception parameters: a plan with post nodes (wren compile "
+         "--manifest) or --manifest",
          o.plan);
   }
-  // A float_ptq plan knows its output scales; the manifest's quantum still wins.
-  const runtime::BoundPlan& plan = ex.plan();
-  float collision_quantum = 0.0f;
-  const std::optional<runtime::OutputQuanta> quanta = runtime::output_quanta(plan);
-  if (!post && context.quantum_source == "default" && quanta) {
-    context.quantum = quanta->steering;
-    collision_quantum = quanta->collision;
-    context.quantum_source = "plan output scale";
-    context.quantum_note.clear();
-  }
+  const perception::DecodeParams& decode = resolved.params.decode;
+  InputContext context;
+  context.crop = resolved.params.crop;
   std::optional<perception::PerceptionMode> perception_mode;
   if (!o.perception.empty()) {
     perception_mode = perception::parse_mode(o.perception);
@@ -101,13 +93,6 @@ void run_plan(const RunOptions& o) {
   const runtime::RunResult& r = ex.run(input);
   if (!o.dump.empty()) dump_layers(r, o.dump);
 
-  perception::DecodeParams decode;
-  decode.quantum = context.quantum;
-  decode.collision_quantum = collision_quantum;
-  decode.steering_index = plan.steering_index;
-  decode.collision_index = plan.collision_index;
-  decode.collision_sigmoid = plan.collision_sigmoid;
-  if (post) decode = post->params().decode;
   const float collision_lsb =
       decode.collision_quantum > 0.0f ? decode.collision_quantum : decode.quantum;
   const bool decodable = r.outputs.size() >= 2;
@@ -118,9 +103,11 @@ void run_plan(const RunOptions& o) {
       perception_mode.value_or(perception::PerceptionMode::fused);
   if (!o.tof.tof.empty()) {
     const perception::ToFFrame frame = pick_tof_frame(o.tof);
-    used_mode = perception_mode.value_or(post->default_mode());
+    perception::PerceptionParams params = resolved.params;
+    params.mode = used_mode = perception_mode.value_or(resolved.params.mode);
     perception::PerceptionState state;
-    perceived = post->run(r.outputs, &frame, used_mode, state);
+    perceived =
+        perception::perceive(params, state, perception::decode_outputs(r.outputs, decode), &frame);
   }
 
   if (o.format == "json") {
@@ -129,8 +116,8 @@ void run_plan(const RunOptions& o) {
     j["model"] = plan.model_name;
     j["mode"] = runtime::exec_mode_name(options.mode);
     j["outputs"] = r.outputs;
-    j["quantum"] = context.quantum;
-    j["quantum_source"] = context.quantum_source;
+    j["quantum"] = decode.quantum;
+    j["quantum_source"] = resolved.quantum_source;
     j["collision_quantum"] = collision_lsb;
     if (decodable) {
       j["steering"] = decoded.steering;
@@ -167,9 +154,9 @@ void run_plan(const RunOptions& o) {
   fmt::print("\noutputs: {}\n", fmt::join(r.outputs, " "));
   if (decodable) {
     fmt::print("steering: {:.4f} (raw {} x quantum {})\n", decoded.steering,
-               r.outputs[static_cast<std::size_t>(plan.steering_index)], context.quantum);
+               r.outputs[static_cast<std::size_t>(decode.steering_index)], decode.quantum);
     fmt::print("collision probability: {:.4f} (raw {} x quantum {}{})\n", decoded.collision,
-               r.outputs[static_cast<std::size_t>(plan.collision_index)], collision_lsb,
+               r.outputs[static_cast<std::size_t>(decode.collision_index)], collision_lsb,
                decode.collision_sigmoid ? ", through a sigmoid" : "");
   }
   if (perceived) {
@@ -180,7 +167,15 @@ void run_plan(const RunOptions& o) {
     fmt::print("commands: yaw rate {:.2f} deg/s, forward {:.3f} m/s\n", perceived->yaw_rate_dps,
                perceived->forward_mps);
   }
-  if (!context.quantum_note.empty()) fmt::print("note: {}\n", context.quantum_note);
+  if (resolved.quantum_source == "default") {
+    fmt::print("note: {}\n",
+               o.manifest.empty()
+                   ? fmt::format("output quantum {} (v3 flight firmware default; pass --manifest "
+                                 "for the model's)",
+                                 perception::kDefaultOutputQuantum)
+                   : fmt::format("{} gives no output quantum; using {}", o.manifest,
+                                 perception::kDefaultOutputQuantum));
+  }
   if (!o.dump.empty()) fmt::print("dumped {} layers to {}\n", r.layers.size(), o.dump);
 }
 

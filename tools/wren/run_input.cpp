@@ -12,19 +12,7 @@ namespace wren::cli {
 
 InputContext input_context(const std::string& manifest) {
   InputContext c;
-  if (manifest.empty()) {
-    c.quantum_note =
-        "output quantum 0.0006 (v3 flight firmware default; pass --manifest for the model's)";
-    return c;
-  }
-  const formats::ModelManifest m = formats::load_manifest(manifest);
-  c.crop = m.perception.crop;
-  if (m.output_quantum) {
-    c.quantum = *m.output_quantum;
-    c.quantum_source = manifest;
-  } else {
-    c.quantum_note = fmt::format("{} gives no output quantum; using 0.0006", manifest);
-  }
+  if (!manifest.empty()) c.crop = formats::load_manifest(manifest).perception.crop;
   return c;
 }
 

@@ -1,6 +1,6 @@
 // What `wren run` and `wren bench` need besides the plan: the network input
-// from an image or a DORY input file, and the output quantum and camera
-// crop from a model manifest (the plan does not carry them yet).
+// from an image or a DORY input file, cropped as the perception parameters
+// say (the quantum: runtime::resolve_perception).
 #pragma once
 
 #include <cstddef>
@@ -15,13 +15,10 @@ namespace wren::cli {
 
 struct InputContext {
   perception::CropParams crop;
-  float quantum = 0.0006f;
-  std::string quantum_source = "default";
-  std::string quantum_note;  // printed when the quantum is a default
 };
 
-// From `manifest` (models/*.toml) when given, else the manifest defaults
-// (crop row 44 col 62, quantum 0.0006 of the v3 flight firmware).
+// From `manifest` (models/*.toml) when given, else the default crop (row 44,
+// column 62).
 InputContext input_context(const std::string& manifest);
 
 // The input tensor's bytes: a DORY input file (.txt) or a grayscale image

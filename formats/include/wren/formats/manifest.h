@@ -1,23 +1,22 @@
 // Model manifests (models/*.toml): which model file, its dialect, how to
 // decode its outputs, the camera crop, and every perception parameter. A key
 // that is absent takes the default of the perception structs; an unknown key
-// or section is an error naming it. Layout (all sections but [model] optional):
+// or section is an error naming it; a value outside its range is an error
+// naming the key ('control.level_far must be in [0, 1], got 2'). Layout (all
+// sections but [model] optional):
 //
-//   [model]            file = "models/nemo-dronet/model_int.onnx"  # data root
-//                      dialect = "nemo"          # nemo | quantlab | float
-//   [input]            camera_width, camera_height, crop_top, crop_left,
-//                      width, height, normalisation = "none" | "unit"
-//                      (unit: pixel / 255, for float models)
-//   [outputs]          quantum (required for nemo / quantlab), steering_index,
-//                      collision_index, collision_sigmoid, collision_quantum
-//   [perception]       mode = "fused" | "global" | "local"
-//   [local_perception] sigma, max_range_mm, invalid_zones, tie_break
-//   [fusion]           eta, table = "fusion/default.toml"  # beside the manifest
-//   [control]          target_speed_mps, max_yaw_rate_dps, target_height_m,
-//                      react_mm, slow_mm, stop_mm,
-//                      level_far, level_react, level_slow, level_stop
-//   [filter]           low_pass, alpha_forward, alpha_yaw,
-//                      emergency_brake, brake_collision
+//   [model]       file = "models/nemo-dronet/model_int.onnx"  # data root
+//                 dialect = "nemo"          # nemo | quantlab | float
+//   [input]       normalisation = "none" | "unit" (unit: pixel / 255, for
+//                 float models), and the crop node's keys
+//   [outputs]     the decode node's keys; quantum is required for nemo /
+//                 quantlab (their ONNX does not carry it)
+//   [perception]  mode = "fused" | "global" | "local"
+//   [local_perception], [fusion], [control], [filter]: those nodes' keys
+//
+// The keys of every node, their ranges and units are declared once in
+// perception/parameters.h (e.g. [input] crop_top, [fusion] table =
+// "fusion/default.toml", a path beside the manifest).
 //
 // Fusion tables (models/fusion/*.toml): one section per θ_CNN class, one
 // inline table per x_dmax class; yaw in units of θ̇_t, one of ±1, ±0.5, 0:

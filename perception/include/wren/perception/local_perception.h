@@ -30,6 +30,7 @@ inline constexpr int kGaussianTaps = 5;  // 5x5 kernel, radius 2
 inline constexpr int kKernelWeights = kGaussianTaps * kGaussianTaps;
 inline constexpr int32_t kQ15One = 1 << 15;
 inline constexpr int32_t kMaxRangeLimitMm = 65535;  // keeps Σ w·d inside int32
+inline constexpr float kMaxGaussianSigma = 1000.0f;
 
 using GaussianKernelQ15 = std::array<int32_t, kKernelWeights>;  // row-major
 
@@ -60,7 +61,7 @@ std::optional<ArgmaxTieBreak> parse_tie_break(std::string_view name);
 // rounding residue (32768 − Σ) is added to the centre weight, so the weights
 // sum to exactly 32768 and keep the kernel's symmetry. Computed once on the
 // host; the plan stores the integers, so the STM32 never evaluates exp().
-// Throws Error(invalid_config) unless 0 < σ ≤ 1000.
+// Throws Error(invalid_config) unless 0 < σ ≤ kMaxGaussianSigma.
 GaussianKernelQ15 gaussian_kernel_q15(float sigma);
 
 struct LocalPerceptionParams {

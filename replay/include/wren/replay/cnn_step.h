@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <span>
 
-#include "wren/perception/decode.h"
 #include "wren/runtime/executor.h"
 
 namespace wren::replay {
@@ -27,9 +26,6 @@ class CnnStep {
 
   int input_width() const;
   int input_height() const;
-  // The plan's output heads (indices, sigmoid) with these quanta
-  // (collision_quantum 0: `quantum` for both).
-  perception::DecodeParams decode_params(float quantum, float collision_quantum = 0.0f) const;
   const runtime::Executor& executor() const { return executor_; }
 
  private:

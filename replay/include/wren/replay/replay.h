@@ -22,11 +22,10 @@
 // parameters, never on threads or on emulate/fast (the executor's contract);
 // the summary's time and the progress do.
 //
-// Parameters: the manifest's perception parameters; without a manifest, the
-// plan's perception post nodes when it has them, else the defaults. The
-// output quantum is the manifest's (or the post nodes'), else the plan's output-tensor scale
-// when it has one, else 0.0006 (v3 flight firmware); the output heads come
-// from the plan. The crop size must equal the plan's input size.
+// Parameters: runtime::resolve_perception (the manifest's, else the plan's
+// post nodes, else the defaults; its header states the precedence of the
+// quantum and the output heads), the same as `wren run`. The crop size must
+// equal the plan's input size.
 #pragma once
 
 #include <cstddef>
