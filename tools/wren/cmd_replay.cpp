@@ -83,7 +83,8 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--threads", opts->threads, "host threads in all (default: all the machine has)");
   cmd->add_option("--cores", opts->cores, "emulated cluster cores (emulate mode, 1..8)");
   cmd->add_option("--manifest", opts->manifest,
-                  "model manifest (models/*.toml): quantum and perception parameters");
+                  "model manifest (models/*.toml): quantum and perception parameters, instead "
+                  "of the plan's post nodes");
   cmd->add_option("--max-frames", opts->max_frames, "replay only the first N camera frames");
   cmd->add_flag("-q,--quiet", opts->quiet, "no progress bar and no summary");
   cmd->callback([opts] { run_replay_command(*opts); });

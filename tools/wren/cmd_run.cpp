@@ -191,7 +191,9 @@ void add_run_command(CLI::App& app) {
                    "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
   cmd->add_option("--dump", opts->dump, "write every layer in DORY golden format to this folder");
   cmd->add_option("--format", opts->format, "text or json");
-  cmd->add_option("--manifest", opts->manifest, "model manifest (quantum, camera crop)");
+  cmd->add_option("--manifest", opts->manifest,
+                  "model manifest (models/*.toml): crop, quantum and perception parameters, "
+                  "instead of the plan's post nodes");
   add_tof_frame_options(cmd, opts->tof, "state_ToF.csv: run the plan's perception post nodes");
   cmd->add_option("--perception", opts->perception,
                   "fused, global or local (default: the plan's mode)");

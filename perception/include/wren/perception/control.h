@@ -44,9 +44,10 @@ struct FilterParams {
   float brake_collision = 0.7f;  // CRITICAL_PROB_COLL of the flight code
 };
 
-// Throws Error(invalid_config): thresholds not strictly decreasing and ≥ 0,
-// levels outside [0, 1] or increasing towards the obstacle, non-positive or
-// non-finite speeds, α outside [0, 1), brake threshold outside [0, 1].
+// Throws Error(invalid_config): a field outside its range (parameters.h:
+// thresholds ≥ 0, levels and brake threshold in [0, 1], finite positive
+// speeds, α in [0, 1)), thresholds not strictly decreasing, or levels
+// increasing towards the obstacle.
 void validate_control(const ControlParams& control, const FilterParams& filter);
 
 }  // namespace wren::perception

@@ -18,7 +18,8 @@ struct CropParams {
   int32_t height = 200;
 };
 
-// Throws Error(invalid_config) when the window does not lie inside the frame.
+// Throws Error(invalid_config) when the window does not lie inside the frame
+// or a size is not positive (parameters.h).
 void validate_crop(const CropParams& params);
 
 // `pixels` is a row-major 8-bit grayscale frame of width x height, which must

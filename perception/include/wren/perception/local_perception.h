@@ -75,9 +75,9 @@ struct LocalPerceptionParams {
 // Parameters for `sigma` with its kernel (other fields default).
 LocalPerceptionParams local_perception_params(float sigma);
 
-// Throws Error(invalid_config): max_range_mm outside [1, 65535], a negative
-// weight, weights not summing to 32768, or a kernel that is not
-// gaussian_kernel_q15(sigma).
+// Throws Error(invalid_config): a field outside its range (parameters.h:
+// σ in (0, 1000], max_range_mm in [1, 65535]), a negative weight, weights
+// not summing to 32768, or a kernel that is not gaussian_kernel_q15(sigma).
 void validate_local_perception(const LocalPerceptionParams& params);
 
 struct LocalPerception {
