@@ -24,7 +24,7 @@ struct ReplayCliOptions {
   bool video = false;
   bool plots = false;
   int threads = 0;
-  int cores = 8;
+  int cores = 0;
   std::string manifest;
   std::size_t max_frames = 0;
   bool quiet = false;
@@ -81,7 +81,8 @@ void add_replay_command(CLI::App& app) {
   cmd->add_flag("--video", opts->video, "write replay.avi (MJPG): camera, ToF heat map, commands");
   cmd->add_flag("--plots", opts->plots, "write commands.png: the commands over time");
   cmd->add_option("--threads", opts->threads, "host threads in all (default: all the machine has)");
-  cmd->add_option("--cores", opts->cores, "emulated cluster cores (emulate mode, 1..8)");
+  cmd->add_option("--cores", opts->cores,
+                  "emulated cluster cores (emulate mode, 1..8; default: the plan's)");
   cmd->add_option("--manifest", opts->manifest,
                   "model manifest (models/*.toml): quantum and perception parameters, instead "
                   "of the plan's post nodes");

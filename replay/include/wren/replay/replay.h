@@ -51,7 +51,7 @@ struct ReplayOptions {
   runtime::ExecMode exec_mode = runtime::ExecMode::fast;
   int threads = 0;  // host threads in all: 1 decodes JPEGs ahead when >= 2, the rest run the
                     // network; 0 = hardware threads
-  int cores = 8;    // emulated cluster cores (emulate)
+  int cores = 0;    // emulated cluster cores (emulate); 0 = the plan's
   std::filesystem::path manifest;  // empty: default parameters
   std::size_t max_frames = 0;      // replay only the first N camera frames (0 = all)
   std::function<void(std::size_t done, std::size_t total)> on_progress;
