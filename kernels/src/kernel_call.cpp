@@ -40,7 +40,9 @@ void conv2d_maxpool_call(const KernelCtx& ctx, const KernelParams& params, const
 }
 
 // A switch without default: a KernelId added without its entry is a
-// -Wswitch error, and the static_assert below sees a null entry.
+// -Wswitch error. (No constexpr check of the pointers: GCC's sanitizer builds
+// cannot compare function pointers in constant expressions; the kernel_call
+// test checks every entry at run time.)
 constexpr KernelFn call_of(KernelId id) {
   switch (id) {
     case KernelId::conv2d_im2col_ho: return conv2d_call<conv2d_im2col_ho>;
@@ -56,14 +58,6 @@ constexpr KernelFn call_of(KernelId id) {
   }
   return nullptr;
 }
-
-consteval bool every_kernel_has_a_call() {
-  for (std::size_t i = 0; i < static_cast<std::size_t>(KernelId::count); ++i) {
-    if (call_of(static_cast<KernelId>(i)) == nullptr) return false;
-  }
-  return true;
-}
-static_assert(every_kernel_has_a_call(), "every KernelId needs its uniform entry");
 
 }  // namespace
 
