@@ -115,11 +115,13 @@ elseif(CASE STREQUAL "unknown_pass")
 
 elseif(CASE STREQUAL "manifest_bytes")
   # The plan of models/nemo-dronet.toml as wren compiled it before the
-  # driver (pack, then unpack + post nodes + repack). Update only when the
-  # plan is meant to change (schema version, tiler or cycle model).
+  # driver (pack, then unpack + post nodes + repack), with the target file's
+  # comments citing docs/. Update only when the plan is meant to change
+  # (schema version, tiler, cycle model or the target file's text, which the
+  # plan embeds).
   wren_ok(out compile --manifest models/nemo-dronet.toml -o "${WORK}/nemo.wplan" -q)
   file(SHA256 "${WORK}/nemo.wplan" sha)
-  set(expected 2a7fdf8e8c084136ab5cb796324b07c4dee4c254f70669caf99a435d6351153c)
+  set(expected 3921a990c9e6acd3964077f6641d28af2617c4398a7360709ee7ea240f3f4b3e)
   if(NOT sha STREQUAL expected)
     message(FATAL_ERROR "plan sha256 ${sha}, expected ${expected}")
   endif()
