@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "expect_error.h"
 #include "wren/base/error.h"
 
 namespace wren::backend {
@@ -93,6 +94,19 @@ TEST(Target, L1BudgetOverride) {
   EXPECT_EQ(t.l1_budget_bytes, 16000u);
   EXPECT_THROW(set_l1_budget(t, 0), Error);
   EXPECT_THROW(set_l1_budget(t, 64000), Error);  // no room for the stacks
+}
+
+// The library names the target and the budget, never a command-line flag.
+TEST(Target, L1BudgetErrorNamesTheTargetNotAFlag) {
+  Target t = load_default_target();
+  const auto over = [&] { set_l1_budget(t, 64000); };
+  test::expect_error(over, ErrorCode::usage,
+                     {"target 'gap8': L1 tile budget 64000 bytes: must be in [1, ", "of stacks"});
+  try {
+    over();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

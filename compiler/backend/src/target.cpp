@@ -165,8 +165,9 @@ void set_l1_budget(Target& target, uint32_t budget_bytes) {
   const uint64_t stacks = uint64_t{target.l1_stack_core0_bytes} +
                           uint64_t{target.l1_stack_other_bytes} * (target.cores - 1);
   if (budget_bytes == 0 || uint64_t{budget_bytes} + stacks > target.l1_bytes) {
-    fail(ErrorCode::usage, "--l1-budget {}: must be in [1, {}] (L1 {} B minus {} B of stacks)",
-         budget_bytes, target.l1_bytes - stacks, target.l1_bytes, stacks);
+    fail(ErrorCode::usage,
+         "target '{}': L1 tile budget {} bytes: must be in [1, {}] (L1 {} B minus {} B of stacks)",
+         target.name, budget_bytes, target.l1_bytes - stacks, target.l1_bytes, stacks);
   }
   target.l1_budget_bytes = budget_bytes;
 }

@@ -32,7 +32,7 @@ PassHooks print_after_hooks(const std::string& print_after,
   bool known = false;
   for (const auto& n : known_passes) known |= n == print_after;
   if (!known) {
-    fail(ErrorCode::usage, "--print-after: unknown pass '{}' (passes: {})", print_after,
+    fail(ErrorCode::usage, "unknown pass '{}' to print after (passes: {})", print_after,
          fmt::join(known_passes, ", "));
   }
   PassHooks hooks;

@@ -81,8 +81,8 @@ Target load_target(const std::filesystem::path& path);
 // an installed binary, else the source tree).
 Target load_default_target();
 
-// Applies a --l1-budget override; Error(usage) when it exceeds the L1 size
-// minus the stacks or is zero.
+// Overrides the L1 bytes the tiler may use; Error(usage) when the budget
+// exceeds the L1 size minus the stacks or is zero.
 void set_l1_budget(Target& target, uint32_t budget_bytes);
 
 }  // namespace wren::backend
