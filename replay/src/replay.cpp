@@ -111,7 +111,8 @@ std::vector<p::PerceptionMode> all_modes() {
 std::vector<p::PerceptionMode> parse_modes(const std::string& name) {
   if (name == "all") return all_modes();
   const auto m = p::parse_mode(name);
-  if (!m) fail(ErrorCode::usage, "--mode {}: expected fused, global, local or all", name);
+  if (!m)
+    fail(ErrorCode::usage, "perception mode '{}': expected fused, global, local or all", name);
   return {*m};
 }
 

@@ -151,7 +151,7 @@ p::FilterParams read_filter(const fb::Plan& plan, const std::string& source) {
 p::PerceptionParams read_post_nodes(const fb::Plan& plan, const std::string& source) {
   if (plan.post_nodes() == nullptr || plan.post_nodes()->size() == 0) {
     fail(ErrorCode::invalid_plan,
-         "{}: the plan has no post-processing nodes (compile it with --manifest)", source);
+         "{}: the plan has no post-processing nodes (compile it with a manifest)", source);
   }
   p::PerceptionParams params;
   const auto mode = static_cast<uint8_t>(plan.post_mode());
