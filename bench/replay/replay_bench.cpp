@@ -24,10 +24,11 @@ const fs::path& nemo_plan() {
   static const fs::path plan = [] {
     const fs::path p =
         fs::temp_directory_path() / ("wren-replay-bench-" + std::to_string(getpid()) + ".wplan");
-    const wren::ir::Graph g =
+    const wren::frontend::ImportedModel m =
         wren::frontend::import_onnx(wren::find_data("models/nemo-dronet/model_int.onnx"));
     wren::backend::write_plan_file(
-        p, wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes);
+        p, wren::backend::compile_graph(m.graph, wren::backend::load_default_target(), m.heads)
+               .plan_bytes);
     return p;
   }();
   return plan;

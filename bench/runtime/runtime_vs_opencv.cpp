@@ -77,9 +77,11 @@ int run(int argc, char** argv) {
 
   // wren on the NEMO PULP-Dronet, compiled for the default GAP8 target.
   const auto model = wren::find_data("models/nemo-dronet/model_int.onnx");
-  const wren::ir::Graph g = wren::frontend::import_onnx(model);
+  const wren::frontend::ImportedModel imported = wren::frontend::import_onnx(model);
+  const wren::ir::Graph& g = imported.graph;
   const std::vector<uint8_t> plan =
-      wren::backend::compile_graph(g, wren::backend::load_default_target()).plan_bytes;
+      wren::backend::compile_graph(g, wren::backend::load_default_target(), imported.heads)
+          .plan_bytes;
   const wren::ir::TensorData input = wren::evaluation::input_from_golden(
       wren::formats::read_dory_golden(model.parent_path() / "input.txt"), g.tensor(g.input));
 

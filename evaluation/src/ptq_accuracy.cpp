@@ -94,10 +94,11 @@ AccuracyReport AccuracyMeter::report() const {
   return r;
 }
 
-AccuracyReport measure_accuracy(const ir::Graph& quantized,
+AccuracyReport measure_accuracy(const frontend::ImportedModel& model,
                                 const std::filesystem::path& float_model,
                                 const std::vector<std::filesystem::path>& images,
                                 const AccuracyOptions& options) {
+  const ir::Graph& quantized = model.graph;
   if (images.empty()) fail(ErrorCode::usage, "no images to measure the accuracy on");
   OpenCvReference reference(float_model);
   std::optional<frontend::FloatModel> layers_model;
@@ -112,7 +113,7 @@ AccuracyReport measure_accuracy(const ir::Graph& quantized,
     const formats::GrayImage img = formats::load_network_input(images[i], options.crop);
     const auto q = frontend::run_quantized(quantized, img);
     meter.add_heads(reference.run(img, options.input_scale),
-                    frontend::quantized_heads(quantized, q));
+                    frontend::quantized_heads(quantized, model.heads, q));
     if (layers_model) {
       const auto f = layers_model->run(img, options.input_scale);
       for (std::size_t k = 0; k < quantized.ops.size(); ++k) {

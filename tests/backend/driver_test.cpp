@@ -71,7 +71,7 @@ TEST(Driver, PostNodesPackedOnceAsWithPostNodes) {
   const CompileResult c = compile_imported(g, r);
   const std::vector<uint8_t> before = backend::with_post_nodes(
       backend::compile_graph(g, backend::load_default_target()).plan_bytes,
-      post_node_params(*r.manifest, g), r.manifest->fusion_table_file.string());
+      post_node_params(*r.manifest, g, ir::OutputHeads{}), r.manifest->fusion_table_file.string());
   EXPECT_EQ(c.plan_bytes, before);
   ASSERT_NE(c.plan().post_nodes(), nullptr);
   EXPECT_EQ(c.plan().post_nodes()->size(), 6u);
@@ -83,12 +83,41 @@ TEST(Driver, FloatManifestDecodesWithTheGraphsOutputScales) {
   out.channel_scales = {0.25, 0.5};
   formats::ModelManifest m;
   m.dialect = formats::ModelDialect::float_onnx;
-  const perception::PerceptionParams p = post_node_params(m, g);
+  const perception::PerceptionParams p = post_node_params(m, g, ir::OutputHeads{});
   EXPECT_FLOAT_EQ(p.decode.quantum, 0.25f);
   EXPECT_FLOAT_EQ(p.decode.collision_quantum, 0.5f);
   m.output_quantum = 0.0006f;
   m.perception.decode.quantum = 0.0006f;
-  EXPECT_FLOAT_EQ(post_node_params(m, g).decode.quantum, 0.0006f);  // the manifest's wins
+  EXPECT_FLOAT_EQ(post_node_params(m, g, ir::OutputHeads{}).decode.quantum,
+                  0.0006f);  // the manifest's wins
+}
+
+// The heads come beside the graph (the front end's), not in it.
+TEST(Driver, TheModelsHeadsReachThePlan) {
+  const ir::Graph g = testing::make_dronet_graph();
+  CompileRequest r;
+  const CompileResult swapped = compile_imported(g, r, ir::OutputHeads{1, 0, false});
+  ASSERT_NE(swapped.plan().heads(), nullptr);
+  EXPECT_EQ(swapped.plan().heads()->steering_index(), 1);
+  EXPECT_EQ(swapped.plan().heads()->collision_index(), 0);
+  EXPECT_FALSE(swapped.plan().heads()->collision_sigmoid());
+  const CompileResult by_hand = compile_imported(g, r);  // PULP-Dronet's defaults
+  EXPECT_EQ(by_hand.plan().heads()->steering_index(), 0);
+  EXPECT_EQ(by_hand.plan().heads()->collision_index(), 1);
+  EXPECT_TRUE(by_hand.plan().heads()->collision_sigmoid());
+  r.print_after = "build-plan";
+  std::string text;
+  r.print = [&](std::string_view t) { text += t; };
+  (void)compile_imported(g, r, ir::OutputHeads{1, 0, false});
+  EXPECT_NE(text.find("\nheads steering=1 collision=0 sigmoid=0\n"), std::string::npos) << text;
+
+  ir::Graph scaled = g;
+  scaled.tensors[static_cast<std::size_t>(scaled.outputs.front())].channel_scales = {0.25, 0.5};
+  formats::ModelManifest m;
+  m.dialect = formats::ModelDialect::float_onnx;
+  const perception::PerceptionParams p = post_node_params(m, scaled, ir::OutputHeads{1, 0, true});
+  EXPECT_FLOAT_EQ(p.decode.quantum, 0.5f) << "the steering head's scale";
+  EXPECT_FLOAT_EQ(p.decode.collision_quantum, 0.25f);
 }
 
 TEST(Driver, PassNamesInOrder) {
@@ -185,8 +214,9 @@ TEST(Driver, FromOnnxAsImportThenCompile) {
   const std::filesystem::path model = find_data("models/nemo-dronet/model_int.onnx");
   CompileRequest r;
   r.model = model;
+  const frontend::ImportedModel imported = frontend::import_onnx(model);
   EXPECT_EQ(compile(r).plan_bytes,
-            backend::compile_graph(frontend::import_onnx(model), backend::load_default_target())
+            backend::compile_graph(imported.graph, backend::load_default_target(), imported.heads)
                 .plan_bytes);
 }
 

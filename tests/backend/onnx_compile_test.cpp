@@ -21,10 +21,12 @@ struct Case {
 class RealModel : public ::testing::TestWithParam<Case> {};
 
 TEST_P(RealModel, CompilesToAValidPlan) {
-  const ir::Graph g = frontend::import_onnx(find_data(GetParam().model));
+  const frontend::ImportedModel imported = frontend::import_onnx(find_data(GetParam().model));
+  const ir::Graph& g = imported.graph;
   Target t = load_default_target();
   set_l1_budget(t, GetParam().budget);
-  const LoadedPlan plan = load_plan_bytes(compile_graph(g, t).plan_bytes, GetParam().model);
+  const LoadedPlan plan =
+      load_plan_bytes(compile_graph(g, t, imported.heads).plan_bytes, GetParam().model);
   std::string problems;
   for (const auto& p : testing::validate_plan(*plan.plan())) problems += p + "\n";
   EXPECT_TRUE(problems.empty()) << problems;

@@ -19,6 +19,7 @@
 #include "tiling/spans.h"
 #include "wren/backend/compile.h"
 #include "wren/backend/target.h"
+#include "wren/backend/tile_pass.h"
 #include "wren/backend/tiler.h"
 #include "wren/base/error.h"
 #include "wren/schema/plan_params.h"
@@ -336,6 +337,53 @@ TEST(TilingPolicy, CustomPolicyPlugsInAndYieldsValidPlans) {
   }
   // The policy was used: the largest tile that fits is not always the cheapest.
   EXPECT_GT(changed, 0);
+}
+
+// The policy a compilation names or is given is the one its tile pass hands
+// to tile_layer(): the named default gives compile_graph()'s plan, a policy
+// given instead its own tilings and a different, valid plan.
+TEST(TilingPolicy, CompilationsPolicyReachesTheTilePass) {
+  const ir::Graph g = testing::make_dronet_graph();
+  for (uint32_t budget : {36700u, 16000u}) {
+    Target target = load_default_target();
+    set_l1_budget(target, budget);
+    const auto compiled = [&](const TilingPolicy* policy) {
+      Compilation c;
+      c.graph = &g;
+      c.target = &target;
+      c.tiling_policy = policy;
+      run_backend_passes(c);
+      return c;
+    };
+    const Compilation named = compiled(nullptr);
+    EXPECT_EQ(named.plan_bytes, compile_graph(g, target).plan_bytes);
+    const FirstFitPolicy first_fit;
+    const Compilation custom = compiled(&first_fit);
+    EXPECT_NE(custom.plan_bytes, named.plan_bytes) << "budget " << budget;
+    ASSERT_EQ(custom.tilings.size(), g.ops.size());
+    for (std::size_t i = 0; i < g.ops.size(); ++i) {
+      const int k = static_cast<int>(i);
+      const LayerTiling direct =
+          tile_layer(g, k, target, layer_placement(g, k, custom.memory), first_fit);
+      const LayerTiling& t = custom.tilings[i];
+      EXPECT_EQ(t.candidates_tried, 1) << g.ops[i].name;
+      EXPECT_EQ(t.kernel, direct.kernel) << g.ops[i].name;
+      EXPECT_EQ(t.shape.out_rows, direct.shape.out_rows) << g.ops[i].name;
+      EXPECT_EQ(t.shape.out_cols, direct.shape.out_cols) << g.ops[i].name;
+      EXPECT_EQ(t.shape.out_chs, direct.shape.out_chs) << g.ops[i].name;
+      EXPECT_EQ(t.shape.in_chs, direct.shape.in_chs) << g.ops[i].name;
+      EXPECT_EQ(t.total_cycles, direct.total_cycles) << g.ops[i].name;
+    }
+    const LoadedPlan plan = load_plan_bytes(custom.plan_bytes, g.name);
+    const auto problems = testing::validate_plan(*plan.plan());
+    EXPECT_TRUE(problems.empty()) << "budget " << budget << "\n" << join(problems);
+  }
+}
+
+TEST(TilingPolicy, TheNamedPolicyIsCheapestTime) {
+  const std::unique_ptr<TilingPolicy> p = make_tiling_policy(TilerPolicy::wren);
+  EXPECT_NE(dynamic_cast<const CheapestTimePolicy*>(p.get()), nullptr);
+  EXPECT_EQ(tiler_policy_from_name(tiler_policy_name(TilerPolicy::wren)), TilerPolicy::wren);
 }
 
 TEST(TilingPolicy, DefaultIsCheapestTime) {

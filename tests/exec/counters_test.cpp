@@ -60,7 +60,7 @@ void expect_counters_match_report(const std::vector<uint8_t>& bytes, const ExecO
 }
 
 TEST(Counters, NemoDronetEqualsTheReport) {
-  const ir::Graph g = frontend::import_onnx(find_data("models/nemo-dronet/model_int.onnx"));
+  const ir::Graph g = frontend::import_onnx(find_data("models/nemo-dronet/model_int.onnx")).graph;
   for (uint32_t budget : {32000u, 16000u}) {
     expect_counters_match_report(compile(g, budget), ExecOptions{.cores = 8, .host_threads = 2});
   }

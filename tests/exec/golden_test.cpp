@@ -32,7 +32,7 @@ struct Model {
 Model load_model(const std::string& folder, const std::string& onnx) {
   Model m;
   const fs::path dir = find_data(fs::path("models") / folder / onnx).parent_path();
-  m.graph = frontend::import_onnx(dir / onnx);
+  m.graph = frontend::import_onnx(dir / onnx).graph;
   m.input = evaluation::input_from_golden(formats::read_dory_golden(dir / "input.txt"),
                                           m.graph.tensor(m.graph.input));
   for (std::size_t i = 0; i < m.graph.ops.size(); ++i) {

@@ -167,7 +167,7 @@ fs::path nemo_chain(const std::string& variant) {
 
 TEST(FrontendErrors, AlmostMatchingPatternsNameTheNode) {
   const fs::path ok = nemo_chain("ok");
-  EXPECT_EQ(frontend::import_onnx(ok).ops.size(), 1u);
+  EXPECT_EQ(frontend::import_onnx(ok).graph.ops.size(), 1u);
   fs::remove(ok);
   struct Expect {
     std::string variant;
@@ -186,7 +186,7 @@ TEST(FrontendErrors, AlmostMatchingPatternsNameTheNode) {
 
 TEST(FrontendErrors, WrongInputSize) {
   const fs::path model = find_data("models/nemo-dronet/model_int.onnx");
-  const ir::Graph g = frontend::import_onnx(model);
+  const ir::Graph g = frontend::import_onnx(model).graph;
   formats::GoldenTensor in;
   in.file = "small-input.txt";
   in.shape = {1, 100, 100};

@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 
 struct ModelRun {
   ir::Graph graph;
+  ir::OutputHeads heads;
   std::vector<ir::TensorData> outputs;
   fs::path dir;
 };
@@ -26,7 +27,9 @@ struct ModelRun {
 ModelRun run_model(const std::string& folder, const std::string& onnx) {
   ModelRun r;
   r.dir = find_data(fs::path("models") / folder / onnx).parent_path();
-  r.graph = frontend::import_onnx(r.dir / onnx);
+  frontend::ImportedModel imported = frontend::import_onnx(r.dir / onnx);
+  r.graph = std::move(imported.graph);
+  r.heads = imported.heads;
   const auto input = formats::read_dory_golden(r.dir / "input.txt");
   r.outputs = ir::run_reference(
       r.graph, evaluation::input_from_golden(input, r.graph.tensor(r.graph.input)));
@@ -59,9 +62,9 @@ TEST(GoldenModels, NemoDronetIsBitExactOnAll15Layers) {
   EXPECT_EQ(r.outputs.back().at(1), fc[1]);
   EXPECT_EQ(fc[0], -3415);
   EXPECT_EQ(fc[1], -503);
-  EXPECT_EQ(r.graph.heads.steering_index, 0);
-  EXPECT_EQ(r.graph.heads.collision_index, 1);
-  EXPECT_TRUE(r.graph.heads.collision_sigmoid);
+  EXPECT_EQ(r.heads.steering_index, 0);
+  EXPECT_EQ(r.heads.collision_index, 1);
+  EXPECT_TRUE(r.heads.collision_sigmoid);
 }
 
 TEST(GoldenModels, QuantlabDronetV3IsBitExactOnAll15LayersAndOutputTxt) {
@@ -71,9 +74,9 @@ TEST(GoldenModels, QuantlabDronetV3IsBitExactOnAll15LayersAndOutputTxt) {
   const auto out = formats::read_dory_golden(r.dir / "output.txt");
   ASSERT_EQ(out.values.size(), 2u);
   const ir::TensorData& fc = r.outputs.back();
-  EXPECT_EQ(fc.at(static_cast<std::size_t>(r.graph.heads.steering_index)), out.values[0]);
-  const double p = 1.0 / (1.0 + std::exp(-static_cast<double>(fc.at(
-                                    static_cast<std::size_t>(r.graph.heads.collision_index)))));
+  EXPECT_EQ(fc.at(static_cast<std::size_t>(r.heads.steering_index)), out.values[0]);
+  const double p = 1.0 / (1.0 + std::exp(-static_cast<double>(
+                                    fc.at(static_cast<std::size_t>(r.heads.collision_index)))));
   EXPECT_EQ(std::round(p), out.values[1]);  // output.txt stores integers
 }
 

@@ -49,7 +49,8 @@ TEST_P(SyntheticNetTest, ReferenceExecutorMatchesOnnxSemanticsLayerByLayer) {
   const fs::path path = temp_model(GetParam().name);
   net.builder().save(path);
 
-  const ir::Graph g = frontend::import_onnx(path);
+  const frontend::ImportedModel imported = frontend::import_onnx(path);
+  const ir::Graph& g = imported.graph;
   EXPECT_EQ(g.dialect,
             spec.dialect == TestDialect::nemo ? ir::Dialect::nemo : ir::Dialect::quantlab);
   // conv0, pool, 2 + 1 convs, add, 2 + 1 convs, add, grouped conv [, linear]
@@ -61,9 +62,9 @@ TEST_P(SyntheticNetTest, ReferenceExecutorMatchesOnnxSemanticsLayerByLayer) {
   EXPECT_EQ(g.ops[3].conv().groups, 4);
   if (spec.heads) {
     EXPECT_EQ(g.ops.back().type, ir::OpType::linear);
-    EXPECT_EQ(g.heads.steering_index, 0);
-    EXPECT_EQ(g.heads.collision_index, 1);
-    EXPECT_TRUE(g.heads.collision_sigmoid);
+    EXPECT_EQ(imported.heads.steering_index, 0);
+    EXPECT_EQ(imported.heads.collision_index, 1);
+    EXPECT_TRUE(imported.heads.collision_sigmoid);
   }
 
   // The same random input, NCHW for the evaluator and HWC for wren.
@@ -128,8 +129,8 @@ TEST(SyntheticNet, ForcedDialectMatchesDetection) {
   SyntheticNet net({TestDialect::quantlab, 1, 32, 32, 9, true});
   const fs::path path = temp_model("forced");
   net.builder().save(path);
-  const ir::Graph detected = frontend::import_onnx(path);
-  const ir::Graph forced = frontend::import_onnx(path, with_dialect(ir::Dialect::quantlab));
+  const ir::Graph detected = frontend::import_onnx(path).graph;
+  const ir::Graph forced = frontend::import_onnx(path, with_dialect(ir::Dialect::quantlab)).graph;
   EXPECT_EQ(ir::to_text(detected), ir::to_text(forced));
   // The other dialect's pattern does not fit: an error naming the node where it broke.
   expect_error([&] { frontend::import_onnx(path, with_dialect(ir::Dialect::nemo)); },
@@ -200,7 +201,7 @@ TEST(SyntheticNet, Opset11ClipInputsAndConvBias) {
     b.output(OnnxBuilder::out(clip));
     const fs::path path = temp_model("opset11");
     b.save(path);
-    const ir::Graph g = frontend::import_onnx(path);
+    const ir::Graph g = frontend::import_onnx(path).graph;
     ASSERT_EQ(g.ops.size(), 1u);
     EXPECT_EQ(g.ops[0].rq.lo, 3);
     EXPECT_EQ(g.ops[0].rq.hi, 200);

@@ -118,8 +118,9 @@ TEST(Text, IsStableAndReadable) {
                       "clamp=0..255 u8,u8->u8\n"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("\noutput %2\nheads steering=0 collision=1 sigmoid=1\n"), std::string::npos)
-      << text;
+  // The text ends with the outputs: the heads are the model's, not the IR's.
+  EXPECT_EQ(text.size() - text.rfind("\noutput %2\n"), std::string("\noutput %2\n").size()) << text;
+  EXPECT_EQ(text.find("heads"), std::string::npos) << text;
   // The digest changes with any weight.
   Graph h = g;
   h.ops[0].weights[1] = -2;

@@ -100,9 +100,11 @@ TEST_F(RoundTrip, EveryParameterOfACompiledPlanReadsBackAsTheManifest) {
   ASSERT_NE(manifest.perception.fusion.table.agreement,
             perception::default_fusion_table().agreement);
 
-  const ir::Graph graph = frontend::import_onnx(formats::resolve_model_file(manifest));
+  const frontend::ImportedModel imported =
+      frontend::import_onnx(formats::resolve_model_file(manifest));
+  const ir::Graph& graph = imported.graph;
   const backend::CompileResult compiled =
-      backend::compile_graph(graph, backend::load_default_target());
+      backend::compile_graph(graph, backend::load_default_target(), imported.heads);
   const fs::path plan_file = dir_ / "net.wplan";
   backend::write_plan_file(plan_file,
                            backend::with_post_nodes(compiled.plan_bytes, manifest.perception,

@@ -22,7 +22,7 @@ TEST(Accuracy, HeldOutImagesMeetTheGoals) {
   AccuracyOptions o;
   o.per_layer = true;
   const AccuracyReport r =
-      measure_accuracy(test::quantized_dronet().graph, test::float_model(), images, o);
+      measure_accuracy(test::quantized_dronet(), test::float_model(), images, o);
   EXPECT_EQ(r.images, static_cast<int>(images.size()));
   EXPECT_GT(r.images, 140);
   EXPECT_LE(r.steering_rmse, 0.02);

@@ -22,7 +22,8 @@ namespace {
 const LoadedPlan& quantized_plan() {
   static const LoadedPlan plan = [] {
     backend::CompileResult r =
-        backend::compile_graph(test::quantized_dronet().graph, backend::load_default_target());
+        backend::compile_graph(test::quantized_dronet().graph, backend::load_default_target(),
+                               test::quantized_dronet().heads);
     return load_plan_bytes(std::move(r.plan_bytes), "pulp_dronet_v2 (float_ptq)");
   }();
   return plan;
@@ -114,9 +115,10 @@ TEST(QuantizedPlan, CarriesTheOutputDequantizationScale) {
   EXPECT_EQ(quanta->steering, static_cast<float>(out.channel_scales[0]));
   EXPECT_EQ(quanta->collision, static_cast<float>(out.channel_scales[1])) << "rows differ";
   EXPECT_EQ(ex.input_tensor().scale, g.tensor(g.input).scale);
-  EXPECT_EQ(plan.steering_index, g.heads.steering_index);
-  EXPECT_EQ(plan.collision_index, g.heads.collision_index);
-  EXPECT_EQ(plan.collision_sigmoid, g.heads.collision_sigmoid);
+  const ir::OutputHeads& heads = test::quantized_dronet().heads;
+  EXPECT_EQ(plan.steering_index, heads.steering_index);
+  EXPECT_EQ(plan.collision_index, heads.collision_index);
+  EXPECT_EQ(plan.collision_sigmoid, heads.collision_sigmoid);
 }
 
 TEST(QuantizedPlan, PassesTheIndependentValidatorAtSeveralBudgets) {

@@ -28,9 +28,10 @@ class Replay : public ::testing::Test {
   static void SetUpTestSuite() {
     plan_dir_ = new ScratchDir("plan");
     const fs::path onnx = find_data("models/nemo-dronet/model_int.onnx");
-    graph_ = new ir::Graph(frontend::import_onnx(onnx));
+    frontend::ImportedModel imported = frontend::import_onnx(onnx);
+    graph_ = new ir::Graph(std::move(imported.graph));
     const backend::CompileResult r =
-        backend::compile_graph(*graph_, backend::load_default_target());
+        backend::compile_graph(*graph_, backend::load_default_target(), imported.heads);
     plan_ = plan_dir_->path() / "nemo.wplan";
     backend::write_plan_file(plan_, r.plan_bytes);
   }

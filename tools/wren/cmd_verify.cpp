@@ -37,15 +37,16 @@ struct VerifyOptions {
 
 // Compares the network outputs with `output.txt` ([steering raw, sigmoid(collision)]),
 // the collision probability at the precision the file stores it with.
-bool check_output_file(const fs::path& file, const ir::Graph& g, const ir::TensorData& out) {
+bool check_output_file(const fs::path& file, const ir::OutputHeads& heads,
+                       const ir::TensorData& out) {
   const formats::GoldenTensor golden = formats::read_dory_golden(file);
   if (golden.values.size() != 2) {
     fail(ErrorCode::invalid_data, "{}: {} values, expected 2 (steering, collision)", file.string(),
          golden.values.size());
   }
-  const int32_t steering = out.at(static_cast<std::size_t>(g.heads.steering_index));
-  const int32_t collision = out.at(static_cast<std::size_t>(g.heads.collision_index));
-  const double prob = g.heads.collision_sigmoid
+  const int32_t steering = out.at(static_cast<std::size_t>(heads.steering_index));
+  const int32_t collision = out.at(static_cast<std::size_t>(heads.collision_index));
+  const double prob = heads.collision_sigmoid
                           ? 1.0 / (1.0 + std::exp(-static_cast<double>(collision)))
                           : static_cast<double>(collision);
   const int decimals = golden.style == formats::GoldenStyle::integer ? 0 : 3;
@@ -54,7 +55,7 @@ bool check_output_file(const fs::path& file, const ir::Graph& g, const ir::Tenso
   fmt::print(
       "{}: steering {} (expected {}), {}(collision {}) = {:.6g} stored as {} (expected {}): {}\n",
       file.filename().string(), steering, golden.values[0],
-      g.heads.collision_sigmoid ? "sigmoid" : "", collision, prob, stored, golden.values[1],
+      heads.collision_sigmoid ? "sigmoid" : "", collision, prob, stored, golden.values[1],
       ok ? "match" : "MISMATCH");
   return ok;
 }
@@ -63,7 +64,8 @@ void run_verify(const VerifyOptions& o) {
   frontend::ImportOptions options;
   if (!o.dialect.empty()) options.dialect = ir::dialect_from_name(o.dialect);
   const ir::PassHooks hooks = ir::print_after_hooks(o.print_after, frontend::import_pass_names());
-  const ir::Graph g = frontend::import_onnx(o.model, options, hooks);
+  const frontend::ImportedModel model = frontend::import_onnx(o.model, options, hooks);
+  const ir::Graph& g = model.graph;
   const formats::GoldenTensor input_file = formats::read_dory_golden(o.input);
   const ir::TensorData input = evaluation::input_from_golden(input_file, g.tensor(g.input));
   const std::vector<ir::TensorData> outputs = ir::run_reference(g, input);
@@ -119,7 +121,7 @@ void run_verify(const VerifyOptions& o) {
     }
     const fs::path output_file = golden_dir / "output.txt";
     if (fs::exists(output_file) && g.ops.back().type == ir::OpType::linear && out.elements() >= 2) {
-      outputs_ok = check_output_file(output_file, g, out);
+      outputs_ok = check_output_file(output_file, model.heads, out);
     }
   }
   fmt::print("{}/{} layers bit-exact\n", exact, g.ops.size());

@@ -16,9 +16,15 @@ const std::vector<BackendPass>& backend_passes() {
       {"place-memory", "place activations and weights in L2, stream what does not fit from L3",
        [](Compilation& c) { c.memory = place_memory(*c.graph, *c.target); }},
       {"tile", "tile every layer for the L1 budget",
-       [](Compilation& c) { c.tilings = tile_graph(*c.graph, *c.target, c.memory, c.tiler); }},
+       [](Compilation& c) {
+         const std::unique_ptr<TilingPolicy> named = make_tiling_policy(c.tiler);
+         c.tilings =
+             tile_graph(*c.graph, *c.target, c.memory, c.tiling_policy ? *c.tiling_policy : *named);
+       }},
       {"build-plan", "assemble the plan: tensors, weights, nodes, cycles, memory map",
-       [](Compilation& c) { c.plan = build_plan(*c.graph, *c.target, c.memory, c.tilings); }},
+       [](Compilation& c) {
+         c.plan = build_plan(*c.graph, c.heads, *c.target, c.memory, c.tilings);
+       }},
       {"attach-post-nodes", "append the perception post nodes (with a manifest)",
        [](Compilation& c) {
          if (c.post_nodes)
@@ -41,9 +47,11 @@ std::string memory_map_text(const Compilation& c) {
   return format_memory_map(c.memory.l2, static_cast<int>(c.graph->ops.size()));
 }
 
-CompileResult compile_graph(const ir::Graph& graph, const Target& target) {
+CompileResult compile_graph(const ir::Graph& graph, const Target& target,
+                            const ir::OutputHeads& heads) {
   Compilation c;
   c.graph = &graph;
+  c.heads = heads;
   c.target = &target;
   run_backend_passes(c);
   return CompileResult{std::move(c.plan_bytes), memory_map_text(c)};

@@ -218,8 +218,8 @@ std::unique_ptr<fb::NodeT> tiled_node(const ir::Op& op, const LayerTiling& tilin
   return node;
 }
 
-std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& g, const Target& target,
-                                      const MemoryPlacement& mem,
+std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& g, const ir::OutputHeads& heads,
+                                      const Target& target, const MemoryPlacement& mem,
                                       const std::vector<LayerTiling>& tilings) {
   const int n = static_cast<int>(g.ops.size());
   WREN_ASSERT(tilings.size() == g.ops.size());
@@ -232,9 +232,9 @@ std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& g, const Target& target,
   plan->input = g.input;
   plan->outputs = g.outputs;
   plan->heads = std::make_unique<fb::OutputHeadsT>();
-  plan->heads->steering_index = g.heads.steering_index;
-  plan->heads->collision_index = g.heads.collision_index;
-  plan->heads->collision_sigmoid = g.heads.collision_sigmoid;
+  plan->heads->steering_index = heads.steering_index;
+  plan->heads->collision_index = heads.collision_index;
+  plan->heads->collision_sigmoid = heads.collision_sigmoid;
   add_tensors(*plan, g, mem);
   const std::vector<uint64_t> blob_offset = add_weights(*plan, g, mem);
 

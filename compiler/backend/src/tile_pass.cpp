@@ -1,5 +1,7 @@
 #include "wren/backend/tile_pass.h"
 
+#include "wren/base/error.h"
+
 namespace wren::backend {
 
 std::string_view tiler_policy_name(TilerPolicy policy) {
@@ -12,6 +14,13 @@ std::string_view tiler_policy_name(TilerPolicy policy) {
 std::optional<TilerPolicy> tiler_policy_from_name(std::string_view name) {
   if (name == "wren") return TilerPolicy::wren;
   return std::nullopt;
+}
+
+std::unique_ptr<TilingPolicy> make_tiling_policy(TilerPolicy policy) {
+  switch (policy) {
+    case TilerPolicy::wren: return std::make_unique<CheapestTimePolicy>();
+  }
+  fail(ErrorCode::internal, "tiler policy {} has no TilingPolicy", static_cast<int>(policy));
 }
 
 LayerPlacement layer_placement(const ir::Graph& graph, int op_index,
@@ -30,16 +39,11 @@ LayerPlacement layer_placement(const ir::Graph& graph, int op_index,
 }
 
 std::vector<LayerTiling> tile_graph(const ir::Graph& graph, const Target& target,
-                                    const MemoryPlacement& memory, TilerPolicy policy) {
+                                    const MemoryPlacement& memory, const TilingPolicy& policy) {
   std::vector<LayerTiling> tilings;
   const int n = static_cast<int>(graph.ops.size());
-  for (int i = 0; i < n; ++i) {
-    switch (policy) {
-      case TilerPolicy::wren:
-        tilings.push_back(tile_layer(graph, i, target, layer_placement(graph, i, memory)));
-        break;
-    }
-  }
+  for (int i = 0; i < n; ++i)
+    tilings.push_back(tile_layer(graph, i, target, layer_placement(graph, i, memory), policy));
   return tilings;
 }
 

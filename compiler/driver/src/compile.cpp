@@ -51,7 +51,7 @@ backend::Target resolve_target(const CompileRequest& r) {
 }
 
 struct Imported {
-  ir::Graph graph;
+  frontend::ImportedModel model;
   std::optional<QuantizationReport> quantized;
 };
 
@@ -61,7 +61,7 @@ Imported import_model(const std::filesystem::path& model, std::optional<ir::Dial
     frontend::QuantizeOptions q = r.quantization;
     if (q.calibration.empty()) q.calibration.push_back(find_data("data/calibration"));
     frontend::QuantizeResult quantized = frontend::quantize_onnx_detailed(model, q, hooks);
-    return {std::move(quantized.graph),
+    return {frontend::ImportedModel{std::move(quantized.graph), quantized.heads},
             QuantizationReport{quantized.estimator, std::move(quantized.scores),
                                quantized.calibration_images}};
   }
@@ -70,14 +70,15 @@ Imported import_model(const std::filesystem::path& model, std::optional<ir::Dial
   return {frontend::import_onnx(model, options, hooks), std::nullopt};
 }
 
-CompileResult run_backend(const ir::Graph& graph, const backend::Target& target,
-                          const CompileRequest& r) {
+CompileResult run_backend(const ir::Graph& graph, const ir::OutputHeads& heads,
+                          const backend::Target& target, const CompileRequest& r) {
   backend::Compilation c;
   c.graph = &graph;
+  c.heads = heads;
   c.target = &target;
   c.tiler = r.tiler;
   if (r.manifest) {
-    c.post_nodes = backend::PostNodeRequest{post_node_params(*r.manifest, graph),
+    c.post_nodes = backend::PostNodeRequest{post_node_params(*r.manifest, graph, heads),
                                             r.manifest->fusion_table_file.string()};
   }
   backend::BackendHook hook;
@@ -106,13 +107,14 @@ std::vector<std::string> pass_names() {
 }
 
 perception::PerceptionParams post_node_params(const formats::ModelManifest& manifest,
-                                              const ir::Graph& graph) {
+                                              const ir::Graph& graph,
+                                              const ir::OutputHeads& heads) {
   perception::PerceptionParams params = manifest.perception;
   // Float models: the output quantum comes from calibration, not the manifest.
   if (!manifest.output_quantum && !graph.outputs.empty()) {
     const ir::Tensor& out = graph.tensors[static_cast<std::size_t>(graph.outputs.front())];
-    const double steering = out.scale_of(graph.heads.steering_index);
-    const double collision = out.scale_of(graph.heads.collision_index);
+    const double steering = out.scale_of(heads.steering_index);
+    const double collision = out.scale_of(heads.collision_index);
     if (steering > 0.0) params.decode.quantum = static_cast<float>(steering);
     if (collision > 0.0 && collision != steering)
       params.decode.collision_quantum = static_cast<float>(collision);
@@ -137,14 +139,15 @@ CompileResult compile(const CompileRequest& r) {
     };
   }
   Imported imported = import_model(model, dialect, r, hooks);
-  CompileResult result = run_backend(imported.graph, target, r);
+  CompileResult result = run_backend(imported.model.graph, imported.model.heads, target, r);
   result.quantized = std::move(imported.quantized);
   return result;
 }
 
-CompileResult compile_imported(const ir::Graph& graph, const CompileRequest& r) {
+CompileResult compile_imported(const ir::Graph& graph, const CompileRequest& r,
+                               const ir::OutputHeads& heads) {
   if (!r.print_after.empty()) check_print_after(r.print_after);
-  return run_backend(graph, resolve_target(r), r);
+  return run_backend(graph, heads, resolve_target(r), r);
 }
 
 }  // namespace wren::compiler

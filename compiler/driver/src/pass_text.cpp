@@ -117,6 +117,10 @@ std::string plan_text(const fb::PlanT& plan) {
                      t->l2_reserved_bytes, t->l3_bytes);
   }
   s += fmt::format("input %{} outputs %{}\n", plan.input, fmt::join(plan.outputs, " %"));
+  if (const fb::OutputHeadsT* h = plan.heads.get()) {
+    s += fmt::format("heads steering={} collision={} sigmoid={}\n", h->steering_index,
+                     h->collision_index, h->collision_sigmoid ? 1 : 0);
+  }
   for (std::size_t i = 0; i < plan.tensors.size(); ++i)
     s += tensor_text(static_cast<int>(i), *plan.tensors[i]);
   s += fmt::format("weights {} B\n", plan.weights_bytes);

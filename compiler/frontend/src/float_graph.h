@@ -18,6 +18,7 @@
 
 #include "onnx_model.h"
 #include "wren/ir/ir.h"
+#include "wren/ir/output_heads.h"
 #include "wren/kernels/conv2d.h"
 #include "wren/kernels/pool.h"
 

@@ -21,12 +21,13 @@ std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats:
   return ir::run_reference(graph, x);
 }
 
-HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs) {
+HeadValues quantized_heads(const ir::Graph& graph, const ir::OutputHeads& heads,
+                           const std::vector<ir::TensorData>& outputs) {
   WREN_ASSERT(graph.outputs.size() == 1 && outputs.size() == graph.ops.size());
   const int out_id = graph.outputs[0];
   const ir::Tensor& t = graph.tensor(out_id);
-  const double s_steer = t.scale_of(graph.heads.steering_index);
-  const double s_col = t.scale_of(graph.heads.collision_index);
+  const double s_steer = t.scale_of(heads.steering_index);
+  const double s_col = t.scale_of(heads.collision_index);
   if (!(s_steer > 0.0 && s_col > 0.0))
     fail(ErrorCode::invalid_model, "graph '{}': output '{}' has no dequantization scale",
          graph.name, t.name);
@@ -34,9 +35,9 @@ HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorD
     if (graph.ops[i].output != out_id) continue;
     const ir::TensorData& raw = outputs[i];
     HeadValues h;
-    h.steering = raw.at(static_cast<std::size_t>(graph.heads.steering_index)) * s_steer;
-    const double c = raw.at(static_cast<std::size_t>(graph.heads.collision_index)) * s_col;
-    h.collision = graph.heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
+    h.steering = raw.at(static_cast<std::size_t>(heads.steering_index)) * s_steer;
+    const double c = raw.at(static_cast<std::size_t>(heads.collision_index)) * s_col;
+    h.collision = heads.collision_sigmoid ? 1.0 / (1.0 + std::exp(-c)) : c;
     return h;
   }
   fail(ErrorCode::internal, "graph '{}': no op computes the output", graph.name);

@@ -28,12 +28,12 @@ std::vector<std::string> import_pass_names() {
   return names;
 }
 
-ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options,
-                      const ir::PassHooks& hooks) {
+ImportedModel import_onnx(const std::filesystem::path& model, const ImportOptions& options,
+                          const ir::PassHooks& hooks) {
   const OnnxModel m(model);
   if (options.dialect == ir::Dialect::float_ptq || (!options.dialect && is_float_model(m))) {
-    return quantize_onnx_detailed(model, options.quantize, hooks)
-        .graph;  // post-training quantization
+    QuantizeResult q = quantize_onnx_detailed(model, options.quantize, hooks);
+    return ImportedModel{std::move(q.graph), q.heads};  // post-training quantization
   }
   const ir::Dialect dialect = options.dialect ? *options.dialect : detect_dialect(m);
   if (dialect == ir::Dialect::float_ptq) {
@@ -42,13 +42,13 @@ ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& o
   }
   std::vector<NodeStatus> status;
   Lowering lowering(m, dialect, status);
-  ir::Graph g = lowering.run();
-  if (hooks.after_pass) hooks.after_pass("import", g);
-  ir::run_passes(g, ir::standard_passes(), hooks);
-  return g;
+  ImportedModel imported = lowering.run();
+  if (hooks.after_pass) hooks.after_pass("import", imported.graph);
+  ir::run_passes(imported.graph, ir::standard_passes(), hooks);
+  return imported;
 }
 
-ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options) {
+ImportedModel import_onnx(const std::filesystem::path& model, const ImportOptions& options) {
   return import_onnx(model, options, ir::PassHooks{});
 }
 
@@ -66,8 +66,8 @@ CheckReport check_onnx(const std::filesystem::path& model, const ImportOptions& 
     }
     Lowering lowering(m, *report.dialect, status);
     try {
-      ir::Graph g = lowering.run();
-      ir::run_passes(g, ir::standard_passes());
+      ImportedModel imported = lowering.run();
+      ir::run_passes(imported.graph, ir::standard_passes());
     } catch (const Error& e) {
       report.error = e.what();
       if (lowering.failed_node() >= 0) {

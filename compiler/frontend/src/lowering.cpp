@@ -306,7 +306,7 @@ void Lowering::lower_linear(int node) {
 
 void Lowering::lower_heads(int linear_node, const std::string& value) {
   const std::string label = fmt::format("{} linear", op_name(linear_node));
-  graph_.heads = ir::OutputHeads{0, 1, false};
+  heads_ = ir::OutputHeads{0, 1, false};
   std::vector<std::string> frontier{value};
   bool steering_seen = false;
   while (!frontier.empty()) {
@@ -330,10 +330,10 @@ void Lowering::lower_heads(int linear_node, const std::string& value) {
         for (int u : model_.consumers(n.output(0)))
           sigmoid |= model_.node(u).op_type() == "Sigmoid";
         if (sigmoid) {
-          graph_.heads.collision_index = static_cast<int>(k);
-          graph_.heads.collision_sigmoid = true;
+          heads_.collision_index = static_cast<int>(k);
+          heads_.collision_sigmoid = true;
         } else {
-          graph_.heads.steering_index = static_cast<int>(k);
+          heads_.steering_index = static_cast<int>(k);
           steering_seen = true;
         }
         mark(c, NodeStatus::Kind::head, label,
@@ -353,11 +353,11 @@ void Lowering::lower_heads(int linear_node, const std::string& value) {
   (void)steering_seen;
 }
 
-ir::Graph Lowering::run() {
+ImportedModel Lowering::run() {
   const std::string file = model_.path().string();
   graph_.name = model_.path().stem().string();
   graph_.dialect = dialect_;
-  graph_.heads = ir::OutputHeads{0, 1, false};
+  heads_ = ir::OutputHeads{0, 1, false};
   const auto& in = model_.input();
   const auto& dims = in.type().tensor_type().shape().dim();
   std::vector<int64_t> shape;
@@ -444,7 +444,7 @@ ir::Graph Lowering::run() {
     fail(ErrorCode::invalid_model, "{}: graph output '{}' is not produced by a lowered layer", file,
          name);
   }
-  return std::move(graph_);
+  return ImportedModel{std::move(graph_), heads_};
 }
 
 }  // namespace wren::frontend

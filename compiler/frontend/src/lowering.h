@@ -14,6 +14,7 @@
 #include "onnx_model.h"
 #include "wren/base/error.h"
 #include "wren/frontend/import.h"
+#include "wren/frontend/imported_model.h"
 #include "wren/ir/ir.h"
 
 namespace wren::frontend {
@@ -30,7 +31,7 @@ class Lowering {
 
   // Throws Error(invalid_model) at the first node that does not fit;
   // failed_node() then names it.
-  ir::Graph run();
+  ImportedModel run();
   int failed_node() const { return failed_node_; }
   const std::string& failed_reason() const { return failed_reason_; }
 
@@ -83,6 +84,7 @@ class Lowering {
   ir::Dialect dialect_;
   std::vector<NodeStatus>& status_;
   ir::Graph graph_;
+  ir::OutputHeads heads_;
   std::vector<bool> done_;
   std::map<std::string, int> act_;  // ONNX value -> wren tensor id
   std::string linear_value_;        // ONNX value of the last linear op's output

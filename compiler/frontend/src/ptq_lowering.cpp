@@ -56,7 +56,6 @@ class PtqLowering {
   ir::Graph run() {
     g_.name = f_.name;
     g_.dialect = ir::Dialect::float_ptq;
-    g_.heads = f_.heads;
     const FloatTensor& in = f_.tensor(f_.input);
     if (in.shape.c != 1) {
       fail(ErrorCode::invalid_model,

@@ -88,14 +88,14 @@ std::vector<formats::GrayImage> load_calibration(const QuantizeOptions& options)
   return images;
 }
 
-EstimatorScore score(const ir::Graph& g, RangeEstimator e,
+EstimatorScore score(const ir::Graph& g, const ir::OutputHeads& heads, RangeEstimator e,
                      const std::vector<formats::GrayImage>& images,
                      const std::vector<HeadValues>& reference, const ProgressFn& progress) {
   EstimatorScore s;
   s.estimator = e;
   const std::string stage = fmt::format("scoring {}", estimator_name(e));
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const HeadValues q = quantized_heads(g, run_quantized(g, images[i]));
+    const HeadValues q = quantized_heads(g, heads, run_quantized(g, images[i]));
     const double ds = q.steering - reference[i].steering;
     s.steering_rmse += ds * ds;
     s.collision_mae += std::fabs(q.collision - reference[i].collision);
@@ -240,6 +240,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
     tried = {options.estimator};
   }
   QuantizeResult result;
+  result.heads = fg.heads;
   result.calibration_images = static_cast<int>(images.size());
   double best_objective = 0.0;
   for (RangeEstimator e : tried) {
@@ -255,7 +256,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
         fg, calib, {.input_scale = options.input_scale, .pooled_copies = options.pooled_copies});
     if (options.correct_output_bias)
       correct_output_bias(g, images, stats.reference_raw, options.progress);
-    const EstimatorScore s = score(g, e, images, stats.reference, options.progress);
+    const EstimatorScore s = score(g, fg.heads, e, images, stats.reference, options.progress);
     result.scores.push_back(s);
     if (result.scores.size() == 1 || s.objective() < best_objective) {
       best_objective = s.objective();
@@ -268,8 +269,9 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
   return result;
 }
 
-ir::Graph quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options) {
-  return quantize_onnx_detailed(model, options).graph;
+ImportedModel quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options) {
+  QuantizeResult q = quantize_onnx_detailed(model, options);
+  return ImportedModel{std::move(q.graph), q.heads};
 }
 
 }  // namespace wren::frontend

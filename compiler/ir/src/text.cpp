@@ -122,8 +122,6 @@ std::string to_text(const Graph& g) {
   std::vector<std::string> outs;
   for (int id : g.outputs) outs.push_back(fmt::format("%{}", id));
   out += fmt::format("output {}\n", fmt::join(outs, ", "));
-  out += fmt::format("heads steering={} collision={} sigmoid={}\n", g.heads.steering_index,
-                     g.heads.collision_index, g.heads.collision_sigmoid ? 1 : 0);
   return out;
 }
 

@@ -4,7 +4,7 @@
 //
 //   evaluation::AccuracyOptions o;                     // η = 0.1, pixel / 255
 //   evaluation::AccuracyReport r =
-//       evaluation::measure_accuracy(graph, "pulp_dronet_v2.onnx", images, o);
+//       evaluation::measure_accuracy(model, "pulp_dronet_v2.onnx", images, o);
 //
 // measure_accuracy() runs the quantized graph with the IR reference executor
 // (frontend::run_quantized()). `wren accuracy` measures the compiled plan on
@@ -107,7 +107,7 @@ struct AccuracyOptions {
 };
 
 // Float model by OpenCV DNN, quantized graph by frontend::run_quantized(), on every image.
-AccuracyReport measure_accuracy(const ir::Graph& quantized,
+AccuracyReport measure_accuracy(const frontend::ImportedModel& quantized,
                                 const std::filesystem::path& float_model,
                                 const std::vector<std::filesystem::path>& images,
                                 const AccuracyOptions& options);

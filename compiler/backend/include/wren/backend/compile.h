@@ -25,6 +25,7 @@
 #include "wren/backend/tile_pass.h"
 #include "wren/backend/tiler.h"
 #include "wren/ir/ir.h"
+#include "wren/ir/output_heads.h"
 #include "wren/perception/perceive.h"
 #include "wren/schema/plan_generated.h"
 
@@ -39,8 +40,14 @@ struct PostNodeRequest {
 // What the passes read and what each one fills in.
 struct Compilation {
   const ir::Graph* graph = nullptr;
+  // The model's (frontend::ImportedModel::heads); a graph built by hand gets
+  // PULP-Dronet's defaults.
+  ir::OutputHeads heads;
   const Target* target = nullptr;
   TilerPolicy tiler = TilerPolicy::wren;
+  // When set, tiles instead of `tiler`'s policy (a policy under test or
+  // study); it must outlive the passes.
+  const TilingPolicy* tiling_policy = nullptr;
   std::optional<PostNodeRequest> post_nodes;
 
   MemoryPlacement memory;            // place-memory
@@ -71,10 +78,12 @@ struct CompileResult {
 // The L2 memory map of a compilation past place-memory, as CompileResult says.
 std::string memory_map_text(const Compilation& c);
 
-// All the passes, no post nodes. Throws Error(invalid_model) for an
-// inconsistent graph and Error(does_not_fit) for a layer without a tiling or
-// a network exceeding L2 (+ L3), naming what and by how much.
-CompileResult compile_graph(const ir::Graph& graph, const Target& target);
+// All the passes, no post nodes, wren's tiling policy. Throws
+// Error(invalid_model) for an inconsistent graph and Error(does_not_fit) for
+// a layer without a tiling or a network exceeding L2 (+ L3), naming what and
+// by how much.
+CompileResult compile_graph(const ir::Graph& graph, const Target& target,
+                            const ir::OutputHeads& heads = {});
 
 // Writes atomically (temporary name, then rename).
 void write_plan_file(const std::filesystem::path& path, const std::vector<uint8_t>& bytes);

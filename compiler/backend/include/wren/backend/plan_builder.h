@@ -14,6 +14,7 @@
 #include "wren/backend/target.h"
 #include "wren/backend/tiler.h"
 #include "wren/ir/ir.h"
+#include "wren/ir/output_heads.h"
 #include "wren/schema/plan_generated.h"
 
 namespace wren::backend {
@@ -27,9 +28,10 @@ uint64_t rounded_cycles(double cycles);
 // segment, requant, L3 prefetch and node cycles are build_plan()'s.
 std::unique_ptr<fb::NodeT> tiled_node(const ir::Op& op, const LayerTiling& tiling);
 
-// `tilings` holds one entry per op of `graph` (tile_graph()).
-std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& graph, const Target& target,
-                                      const MemoryPlacement& memory,
+// `tilings` holds one entry per op of `graph` (tile_graph()); `heads` are
+// the model's (the front end's ImportedModel::heads), written as the plan's.
+std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& graph, const ir::OutputHeads& heads,
+                                      const Target& target, const MemoryPlacement& memory,
                                       const std::vector<LayerTiling>& tilings);
 
 }  // namespace wren::backend

@@ -28,6 +28,7 @@
 #include "wren/formats/manifest.h"
 #include "wren/frontend/quantize.h"
 #include "wren/ir/ir.h"
+#include "wren/ir/output_heads.h"
 #include "wren/perception/perceive.h"
 #include "wren/schema/plan_generated.h"
 
@@ -75,13 +76,17 @@ std::vector<std::string> pass_names();
 CompileResult compile(const CompileRequest& request);
 
 // The back-end passes only, on a graph already imported (request.model,
-// dialect and quantization are not used; the import passes print nothing).
-CompileResult compile_imported(const ir::Graph& graph, const CompileRequest& request);
+// dialect and quantization are not used; the import passes print nothing),
+// with the model's heads (frontend::ImportedModel::heads; PULP-Dronet's
+// defaults for a graph built by hand).
+CompileResult compile_imported(const ir::Graph& graph, const CompileRequest& request,
+                               const ir::OutputHeads& heads = {});
 
-// The post-node parameters of `manifest` for `graph`: a manifest without an
-// output quantum (float models) decodes with the graph's output scales
-// (steering row's, and the collision row's when it differs).
+// The post-node parameters of `manifest` for `graph` read through `heads`: a
+// manifest without an output quantum (float models) decodes with the graph's
+// output scales (the steering head's, and the collision head's when it
+// differs).
 perception::PerceptionParams post_node_params(const formats::ModelManifest& manifest,
-                                              const ir::Graph& graph);
+                                              const ir::Graph& graph, const ir::OutputHeads& heads);
 
 }  // namespace wren::compiler

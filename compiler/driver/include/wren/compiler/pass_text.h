@@ -3,9 +3,9 @@
 //   graph passes (import .. check-graph)  the IR (ir::to_text)
 //   place-memory                           the L2 buffers and each node's segment
 //   tile                                   every layer's tiling
-//   build-plan and later                   the plan: tensors, weights, layers with
-//                                          their segments and cycles, totals,
-//                                          memory map, post nodes
+//   build-plan and later                   the plan: output heads, tensors, weights,
+//                                          layers with their segments and cycles,
+//                                          totals, memory map, post nodes
 // A layer reads (dronet's first conv after "tile"; "build-plan" adds its
 // segment, requant, L3 prefetch and node cycles):
 //   layer 0 "Conv_0" conv2d kernel conv2d_im2col_ho tile 8x100x16/1 l1 34960 B double-buffered

@@ -7,6 +7,7 @@
 
 #include "wren/formats/image.h"
 #include "wren/ir/ir.h"
+#include "wren/ir/output_heads.h"
 #include "wren/ir/reference_executor.h"
 
 namespace wren::frontend {
@@ -22,7 +23,8 @@ struct HeadValues {
 std::vector<ir::TensorData> run_quantized(const ir::Graph& graph, const formats::GrayImage& image);
 
 // The heads in real units from run_quantized()'s result: raw int32 times the
-// output tensor's scale; sigmoid on the collision head when the graph says so.
-HeadValues quantized_heads(const ir::Graph& graph, const std::vector<ir::TensorData>& outputs);
+// output tensor's scale; sigmoid on the collision head when `heads` says so.
+HeadValues quantized_heads(const ir::Graph& graph, const ir::OutputHeads& heads,
+                           const std::vector<ir::TensorData>& outputs);
 
 }  // namespace wren::frontend

@@ -2,8 +2,8 @@
 // export), recognises its dialect's node patterns and lowers them into wren's
 // integer IR (HWC activations, OHWI weights, Requant parameters).
 //
-//   ir::Graph g = frontend::import_onnx("model_int.onnx");            // dialect detected
-//   ir::Graph q = frontend::import_onnx(p, {.dialect = ir::Dialect::quantlab});
+//   frontend::ImportedModel m = frontend::import_onnx("model_int.onnx");  // dialect detected
+//   ir::Graph q = frontend::import_onnx(p, {.dialect = ir::Dialect::quantlab}).graph;
 //
 // Patterns (docs/integer-semantics.md):
 //  - NEMO:     Conv -> Mul(kappa) -> Add(lambda) -> Cast -> Mul(m) -> Div(2^d) -> Cast.. -> Clip
@@ -11,7 +11,7 @@
 //  - Quantlab: Conv -> Mul -> Add -> Div(2^s) -> Floor -> Clip, and the residual Add whose
 //              attributes in{1,2}_{rq,mul,add,shift}, out_{rq,mul,add,shift,n_levels} give it.
 //  - both:     MaxPool, Flatten -> MatMul|Gemm (int32 outputs), Gather / Sigmoid / Unsqueeze /
-//              Concat after the last linear layer (read into Graph::heads).
+//              Concat after the last linear layer (read into ImportedModel::heads).
 // Any failure throws wren::Error: io for an unreadable file, invalid_model for
 // everything else, with a one-line message naming the file and the ONNX node.
 #pragma once
@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "wren/frontend/imported_model.h"
 #include "wren/frontend/quantize.h"
 #include "wren/ir/ir.h"
 #include "wren/ir/pass.h"
@@ -36,11 +37,11 @@ struct ImportOptions {
 };
 
 // Reads, lowers and validates (passes "import", "infer-shapes", "prune").
-ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& = {});
+ImportedModel import_onnx(const std::filesystem::path& model, const ImportOptions& = {});
 
 // As import_onnx, calling `hooks` after every pass (for --print-after).
-ir::Graph import_onnx(const std::filesystem::path& model, const ImportOptions& options,
-                      const ir::PassHooks& hooks);
+ImportedModel import_onnx(const std::filesystem::path& model, const ImportOptions& options,
+                          const ir::PassHooks& hooks);
 
 // Names of the passes import_onnx runs, in order.
 std::vector<std::string> import_pass_names();

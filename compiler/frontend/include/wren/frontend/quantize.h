@@ -15,7 +15,7 @@
 //   frontend::QuantizeOptions q;
 //   q.calibration = {"../shared/data/calibration"};
 //   q.progress = frontend::stderr_progress();  // "calibrating 12/49"
-//   ir::Graph g = frontend::quantize_onnx("pulp_dronet_v2.onnx", q);
+//   frontend::ImportedModel m = frontend::quantize_onnx("pulp_dronet_v2.onnx", q);
 //
 // Range estimators (per activation tensor, threshold t, scale t / levels):
 // percentile (the default: 99.99 % of the non-zero magnitudes), minmax and
@@ -40,6 +40,7 @@
 #include <string_view>
 #include <vector>
 
+#include "wren/frontend/imported_model.h"
 #include "wren/ir/ir.h"
 #include "wren/ir/pass.h"
 #include "wren/perception/crop.h"
@@ -91,8 +92,8 @@ struct EstimatorScore {
   double objective() const { return steering_rmse + collision_mae; }
 };
 
-struct QuantizeResult {
-  ir::Graph graph;
+// The quantized graph and its heads, and how it was quantized.
+struct QuantizeResult : ImportedModel {
   RangeEstimator estimator = RangeEstimator::minmax;  // the one the graph uses
   std::vector<EstimatorScore> scores;                 // one per estimator tried
   int calibration_images = 0;
@@ -104,7 +105,7 @@ QuantizeResult quantize_onnx_detailed(const std::filesystem::path& model,
                                       const QuantizeOptions& options,
                                       const ir::PassHooks& hooks = {});
 
-ir::Graph quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options);
+ImportedModel quantize_onnx(const std::filesystem::path& model, const QuantizeOptions& options);
 
 // True when `model` is a float model this path quantizes (BatchNormalization
 // or non-integral conv weights, and none of the NEMO / Quantlab markers).

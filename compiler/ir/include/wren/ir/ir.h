@@ -85,14 +85,6 @@ struct Op {
   long long macs() const;
 };
 
-// How the network's int32 outputs are read (ONNX Gather/Sigmoid after the
-// last layer, PULP-Dronet's steering and collision heads).
-struct OutputHeads {
-  int steering_index = 0;
-  int collision_index = 1;
-  bool collision_sigmoid = true;
-};
-
 struct Graph {
   std::string name;
   Dialect dialect = Dialect::nemo;
@@ -100,7 +92,6 @@ struct Graph {
   std::vector<Op> ops;       // topological order
   int input = -1;            // tensor id of the network input
   std::vector<int> outputs;  // tensor ids of the network outputs
-  OutputHeads heads;
 
   int add_tensor(Tensor t) {
     tensors.push_back(std::move(t));

@@ -8,7 +8,6 @@
 //   tensor %0 "x" u8 [8, 8, 3]
 //   op 0 conv2d "Conv_0" (%0) -> %1 k=3x3 s=1x1 pad=1,1,1,1 groups=1 u8->u8 weights=...
 //   output %1
-//   heads steering=0 collision=1 sigmoid=1
 #pragma once
 
 #include <string>
