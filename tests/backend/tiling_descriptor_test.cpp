@@ -7,7 +7,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "expect_error.h"
@@ -22,7 +21,6 @@
 #include "wren/backend/tile_pass.h"
 #include "wren/backend/tiler.h"
 #include "wren/base/error.h"
-#include "wren/schema/plan_params.h"
 #include "wren/schema/plan_reader.h"
 
 namespace wren::backend::tiling {
@@ -239,78 +237,32 @@ class OversizedPolicy final : public TilingPolicy {
   }
 };
 
-fb::OpParamsUnion to_union(const ir::OpParams& p) {
-  fb::OpParamsUnion u;
-  std::visit([&](const auto& v) { u.Set(plan_params::to_fb(v)); }, p);
-  return u;
-}
-
-// Replaces node `i`'s tiling in `plan` by `t` (as the compiler writes it).
-void set_tiling(fb::PlanT& plan, std::size_t i, const LayerTiling& t) {
-  fb::NodeT& node = *plan.nodes[i];
-  node.kernel = static_cast<uint8_t>(t.kernel);
-  node.tile_out_rows = t.shape.out_rows, node.tile_out_cols = t.shape.out_cols;
-  node.tile_out_chs = t.shape.out_chs, node.tile_in_chs = t.shape.in_chs;
-  node.l1_bytes = t.l1_bytes;
-  node.double_buffered = t.double_buffered;
-  node.tiles.clear();
-  for (const Tile& tile : t.tiles) {
-    auto ft = std::make_unique<fb::TileT>();
-    ft->slot = tile.slot;
-    ft->out_row_begin = tile.out_row_begin, ft->out_rows = tile.out_rows;
-    ft->out_col_begin = tile.out_col_begin, ft->out_cols = tile.out_cols;
-    ft->out_ch_begin = tile.out_ch_begin, ft->out_chs = tile.out_chs;
-    ft->in_row_begin = tile.in_row_begin, ft->in_rows = tile.in_rows;
-    ft->in_col_begin = tile.in_col_begin, ft->in_cols = tile.in_cols;
-    ft->in_ch_begin = tile.in_ch_begin, ft->in_chs = tile.in_chs;
-    ft->in_ch_first = tile.in_ch_first, ft->in_ch_last = tile.in_ch_last;
-    ft->params = to_union(tile.params);
-    for (const L1Buffer& b : tile.buffers) {
-      auto fbuf = std::make_unique<fb::L1BufferT>();
-      fbuf->kind = static_cast<fb::BufferKind>(b.kind);
-      fbuf->offset = b.offset, fbuf->bytes = b.bytes, fbuf->slot = b.slot;
-      fbuf->bytes_per_core = b.bytes_per_core;
-      ft->buffers.push_back(std::move(fbuf));
-    }
-    for (const Transfer& tr : tile.dma_in) ft->dma_in.push_back(plan::to_fb(tr));
-    for (const Transfer& tr : tile.dma_out) ft->dma_out.push_back(plan::to_fb(tr));
-    ft->cycles = std::make_unique<fb::TileCyclesT>();
-    node.tiles.push_back(std::move(ft));
-  }
-}
-
-// Compiles `g`, re-tiles every node with `policy` at the plan's own L2
-// placement and returns the validator's problems; `changed` counts layers
-// whose tiling differs from the compiler's.
+// Compiles `g` through the back-end passes with `policy` and returns the
+// validator's problems; `changed` counts layers whose tiling differs from
+// the default policy's.
 std::vector<std::string> retile(const ir::Graph& g, const Target& target,
                                 const TilingPolicy& policy, int& changed) {
-  const CompileResult compiled = compile_graph(g, target);
-  const LoadedPlan loaded = load_plan_bytes(compiled.plan_bytes, g.name);
-  std::unique_ptr<fb::PlanT> plan(loaded->UnPack());
-  uint32_t l1_peak = 0;
+  const auto compiled = [&](const TilingPolicy* p) {
+    Compilation c;
+    c.graph = &g;
+    c.target = &target;
+    c.tiling_policy = p;
+    run_backend_passes(c);
+    return c;
+  };
+  const Compilation named = compiled(nullptr);
+  const Compilation custom = compiled(&policy);
   for (std::size_t i = 0; i < g.ops.size(); ++i) {
-    const ir::Op& op = g.ops[i];
-    LayerPlacement placement;
-    for (int id : op.inputs)
-      placement.input_l2_offsets.push_back(plan->tensors[static_cast<std::size_t>(id)]->offset);
-    placement.output_l2_offset = plan->tensors[static_cast<std::size_t>(op.output)]->offset;
-    if (plan->nodes[i]->segment)
-      placement.params_l2_offset = plan->nodes[i]->segment->exec_l2_offset;
-    const LayerTiling t = tile_layer(g, static_cast<int>(i), target, placement, policy);
-    EXPECT_EQ(t.candidates_tried, 1) << op.name;
-    const fb::NodeT& before = *plan->nodes[i];
-    if (t.shape.out_rows != before.tile_out_rows || t.shape.out_cols != before.tile_out_cols ||
-        t.shape.out_chs != before.tile_out_chs || t.shape.in_chs != before.tile_in_chs ||
-        static_cast<uint8_t>(t.kernel) != before.kernel ||
-        t.double_buffered != before.double_buffered)
+    const LayerTiling& t = custom.tilings[i];
+    const LayerTiling& before = named.tilings[i];
+    EXPECT_EQ(t.candidates_tried, 1) << g.ops[i].name;
+    if (t.shape.out_rows != before.shape.out_rows || t.shape.out_cols != before.shape.out_cols ||
+        t.shape.out_chs != before.shape.out_chs || t.shape.in_chs != before.shape.in_chs ||
+        t.kernel != before.kernel || t.double_buffered != before.double_buffered)
       ++changed;
-    set_tiling(*plan, i, t);
-    l1_peak = std::max(l1_peak, t.l1_bytes);
   }
-  plan->l1_peak_bytes = l1_peak;
-  const std::vector<uint8_t> bytes = pack_plan(*plan);
-  const LoadedPlan retiled = load_plan_bytes(bytes, g.name);
-  return testing::validate_plan(*retiled.plan());
+  const LoadedPlan plan = load_plan_bytes(custom.plan_bytes, g.name);
+  return testing::validate_plan(*plan.plan());
 }
 
 std::string join(const std::vector<std::string>& v) {
