@@ -61,6 +61,10 @@ constexpr KernelFn call_of(KernelId id) {
 
 }  // namespace
 
+long long params_macs(const KernelParams& params) {
+  return std::visit([](const auto& p) { return p.macs(); }, params);
+}
+
 KernelFn kernel_fn(KernelId id) {
   return call_of(id);
 }

@@ -29,10 +29,10 @@ namespace wren::kernels {
 using KernelParams =
     std::variant<Conv2dParams, Pool2dParams, AddParams, LinearParams, Conv2dMaxpoolParams>;
 
-// The MACs of any params (0 for pooling and add).
-inline long long params_macs(const KernelParams& params) {
-  return std::visit([](const auto& p) { return p.macs(); }, params);
-}
+// The MACs of any params (0 for pooling and add). Out of line: inlined
+// into callers that pass a temporary, GCC 12's sanitizer builds report a
+// spurious maybe-uninitialized read of the other alternatives.
+long long params_macs(const KernelParams& params);
 
 // Every buffer a kernel may read or write, by role.
 struct KernelBuffers {
