@@ -1,8 +1,8 @@
 // Running one kernel table entry: operands resolved against the spaces'
 // base addresses, then every core's share on the team.
-#include <variant>
-
 #include "wren/runtime/kernel_table.h"
+
+#include <variant>
 
 namespace wren::runtime {
 namespace {
@@ -26,6 +26,16 @@ const char* operand_name(Operand o) {
     case Operand::scratch: return "scratch";
   }
   return "unknown";
+}
+
+KernelCall plan_kernel_call(kernels::KernelId id, const kernels::KernelParams& params) {
+  KernelCall call;
+  call.id = id;
+  call.name = kernels::kernel_name(id);
+  call.fn = kernels::kernel_fn(id);
+  call.params = &params;
+  call.work_ops = kernel_work_ops(params);
+  return call;
 }
 
 uint64_t kernel_work_ops(const kernels::KernelParams& params) {

@@ -15,12 +15,7 @@ constexpr std::size_t align64(std::size_t v) {
 
 // The node's call on the plan's own kernel, every operand in place.
 KernelCall layer_call(const BoundPlan& plan, const BoundNode& node) {
-  KernelCall call;
-  call.id = node.kernel;
-  call.name = kernels::kernel_name(node.kernel);
-  call.fn = kernels::kernel_fn(node.kernel);
-  call.params = &node.params;
-  call.work_ops = kernel_work_ops(node.params);
+  KernelCall call = plan_kernel_call(node.kernel, node.params);
   const auto tensor = [&](int id) {
     const BoundTensor& t = plan.tensors[static_cast<std::size_t>(id)];
     return OperandRef{Space::l2, t.offset, t.bytes};

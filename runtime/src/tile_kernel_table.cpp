@@ -5,12 +5,7 @@ namespace wren::runtime {
 namespace {
 
 KernelCall tile_call(const BoundNode& node, const BoundTile& tile) {
-  KernelCall call;
-  call.id = node.kernel;
-  call.name = kernels::kernel_name(node.kernel);
-  call.fn = kernels::kernel_fn(node.kernel);
-  call.params = &tile.params;
-  call.work_ops = kernel_work_ops(tile.params);
+  KernelCall call = plan_kernel_call(node.kernel, tile.params);
   const auto l1 = [&](BufferKind kind) {
     const BoundBuffer& b = tile.buffer(kind);
     return b.present ? OperandRef{Space::l1, b.offset, b.bytes} : OperandRef{};

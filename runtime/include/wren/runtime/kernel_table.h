@@ -81,6 +81,9 @@ struct KernelTable {
 // element; add: 4 per element, measured on the host kernels).
 uint64_t kernel_work_ops(const kernels::KernelParams& params);
 
+// A call of the plan's kernel `id` on `params` (no operands yet).
+KernelCall plan_kernel_call(kernels::KernelId id, const kernels::KernelParams& params);
+
 // Emulate mode: one call per tile (node i's tiles in order), operands in L1.
 KernelTable tile_kernel_table(const BoundPlan& plan);
 
