@@ -2,7 +2,7 @@
 # the float model (OpenCV DNN heads, wren's float executor per layer). Kept
 # out of the compiler so that compiling never needs OpenCV DNN; OpenCV DNN
 # itself is in the OpenCV plugin (plugins/), loaded by OpenCvReference.
-add_library(wren_evaluation src/golden.cpp src/golden_stages.cpp src/float_reference.cpp src/ptq_accuracy.cpp src/network_input.cpp)
+add_library(wren_evaluation src/golden.cpp src/golden_stages.cpp src/layer_checks.cpp src/float_reference.cpp src/ptq_accuracy.cpp src/network_input.cpp)
 target_include_directories(wren_evaluation PUBLIC include)
 target_link_libraries(wren_evaluation PUBLIC wren_frontend wren_formats wren_runtime wren_ir wren_perception wren_base
                       PRIVATE fmt::fmt wren_warnings)

@@ -11,13 +11,14 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "bindings.h"
 #include "wren/base/error.h"
 #include "wren/evaluation/golden.h"
-#include "wren/evaluation/golden_stages.h"
+#include "wren/evaluation/layer_checks.h"
 #include "wren/formats/dory_golden.h"
 #include "wren/frontend/import.h"
 #include "wren/ir/reference_executor.h"
@@ -28,16 +29,9 @@ namespace {
 namespace py = pybind11;
 namespace fs = std::filesystem;
 
-struct LayerCheck {
-  std::string name;
-  std::string op;
-  ir::Shape shape;
-  evaluation::LayerComparison comparison;
-};
-
-std::vector<LayerCheck> check_layers(const fs::path& model, const fs::path& input,
-                                     const fs::path& golden_dir,
-                                     const std::optional<std::string>& dialect) {
+std::vector<evaluation::LayerCheck> check_layers(const fs::path& model, const fs::path& input,
+                                                 const fs::path& golden_dir,
+                                                 const std::optional<std::string>& dialect) {
   frontend::ImportOptions options;
   if (dialect) {
     options.dialect = ir::dialect_from_name(*dialect);
@@ -49,36 +43,17 @@ std::vector<LayerCheck> check_layers(const fs::path& model, const fs::path& inpu
   options.input_type = evaluation::golden_input_type(input_file);
   const ir::Graph g = frontend::import_onnx(model, options).graph;
   const ir::TensorData in = evaluation::input_from_golden(input_file, g.tensor(g.input));
-  const std::vector<ir::TensorData> outputs = ir::run_reference(g, in);
-  // A fused add's stage file (golden_stages.h) is skipped here; `wren verify` compares it.
-  std::vector<std::string> names;
-  std::vector<bool> has_stage;
-  for (const ir::Op& op : g.ops) {
-    names.push_back(op.name);
-    has_stage.push_back(evaluation::has_golden_stage(op.params));
-  }
-  std::vector<formats::GoldenTensor> golden;
-  for (const evaluation::LayerGoldens& l :
-       evaluation::read_staged_goldens(golden_dir, names, has_stage, input))
-    golden.push_back(l.output);
-  std::vector<LayerCheck> checks;
-  for (std::size_t i = 0; i < g.ops.size(); ++i) {
-    // Golden files hold logical values: a wide add's copies are summed.
-    const ir::TensorData logical =
-        evaluation::sum_copies(outputs[i], g.tensor(g.ops[i].output).copies);
-    checks.push_back({g.ops[i].name, ir::op_type_name(g.ops[i].type), logical.shape,
-                      evaluation::compare_with_golden(logical, golden[i])});
-  }
-  return checks;
+  return evaluation::check_layers(g, in, ir::run_reference(g, in), golden_dir, input);
 }
 
-py::dict layer_dict(std::size_t index, const LayerCheck& l) {
+py::dict layer_dict(const evaluation::LayerCheck& l) {
   const evaluation::LayerComparison& c = l.comparison;
   py::dict d;
-  d["layer"] = index;
+  d["layer"] = l.layer;
+  d["stage"] = l.stage;
   d["name"] = l.name;
   d["op"] = l.op;
-  d["shape"] = py::make_tuple(l.shape.h, l.shape.w, l.shape.c);
+  d["shape"] = py::make_tuple(l.actual.shape.h, l.actual.shape.w, l.actual.shape.c);
   d["elements"] = c.elements;
   d["mismatches"] = c.mismatches;
   if (c.ok()) {
@@ -96,19 +71,21 @@ py::dict layer_dict(std::size_t index, const LayerCheck& l) {
 
 py::list verify(const fs::path& model, const fs::path& input, const fs::path& golden_dir,
                 const std::optional<std::string>& dialect, bool strict) {
-  std::vector<LayerCheck> checks;
+  std::vector<evaluation::LayerCheck> checks;
   {
     const py::gil_scoped_release release;
     checks = check_layers(model, input, golden_dir, dialect);
-    const auto differing = std::count_if(checks.begin(), checks.end(),
-                                         [](const LayerCheck& l) { return !l.comparison.ok(); });
-    if (strict && differing > 0) {
-      fail(ErrorCode::mismatch, "{}: {} of {} layers differ from {}", model.string(), differing,
-           checks.size(), golden_dir.string());
+    std::set<std::size_t> differing;  // layers, a stage counting for its layer
+    for (const evaluation::LayerCheck& l : checks)
+      if (!l.comparison.ok()) differing.insert(l.layer);
+    const std::size_t layers = checks.empty() ? 0 : checks.back().layer + 1;
+    if (strict && !differing.empty()) {
+      fail(ErrorCode::mismatch, "{}: {} of {} layers differ from {}", model.string(),
+           differing.size(), layers, golden_dir.string());
     }
   }
   py::list rows;
-  for (std::size_t i = 0; i < checks.size(); ++i) rows.append(layer_dict(i, checks[i]));
+  for (const evaluation::LayerCheck& l : checks) rows.append(layer_dict(l));
   return rows;
 }
 

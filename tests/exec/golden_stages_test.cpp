@@ -13,6 +13,7 @@
 
 #include "expect_error.h"
 #include "wren/evaluation/golden.h"
+#include "wren/evaluation/layer_checks.h"
 
 namespace wren::evaluation {
 namespace {
@@ -98,6 +99,72 @@ TEST_F(StagedGoldens, ExtraFilesThatFitNoStageAreRefused) {
         read_staged_goldens(dir_, names_, {false, false, false}, dir_ / "input.txt");
       },
       ErrorCode::invalid_data, {"0 layers have a fused stage"});
+}
+
+// One rescaled add of the input with itself, and its folder: the stage file,
+// then the output file.
+class StagedLayerChecks : public StagedGoldens {
+ protected:
+  void SetUp() override {
+    StagedGoldens::SetUp();
+    input_ = graph_.add_tensor({"input", {1, 1, 3}, ir::DType::u8, 0});
+    graph_.input = input_;
+    ir::Op add;
+    add.name = "Add_0";
+    add.type = ir::OpType::add;
+    add.inputs = {input_, input_};
+    kernels::AddParams p = rescaled_add(1, 3);
+    p.lo = 0, p.hi = 255;
+    add.params = p;
+    add.output = graph_.add_tensor({"sum", {1, 1, 3}, ir::DType::u8, 0});
+    graph_.ops.push_back(add);
+    graph_.outputs = {add.output};
+    in_ = ir::TensorData::from_values({1, 1, 3}, ir::DType::u8, {1, 255, 3});
+    stored_ = ir::run_reference(graph_, in_);
+    write_tensor(1, stored_[0]);
+  }
+  void write_tensor(int index, const ir::TensorData& t) {
+    formats::write_dory_golden(
+        dir_ / fmt::format("out_layer{}.txt", index),
+        to_golden(t, fmt::format("f{}", index), formats::GoldenStyle::integer));
+  }
+  ir::Graph graph_;
+  int input_ = -1;
+  ir::TensorData in_;
+  std::vector<ir::TensorData> stored_;
+};
+
+TEST_F(StagedLayerChecks, TheStageFileIsComparedBeforeItsLayer) {
+  // floor((32 x + 64 x) / 64) for x = 1, 255, 3.
+  write_tensor(0, ir::TensorData::from_values({1, 1, 3}, ir::DType::i32, {1, 382, 4}));
+  const std::vector<LayerCheck> c = check_layers(graph_, in_, stored_, dir_, dir_ / "input.txt");
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_TRUE(c[0].stage);
+  EXPECT_EQ(c[0].name, "Add_0 (sum)");
+  EXPECT_EQ(c[0].comparison.elements, 3);
+  EXPECT_TRUE(c[0].comparison.ok());
+  EXPECT_FALSE(c[1].stage);
+  EXPECT_EQ(c[1].layer, 0u);
+  EXPECT_TRUE(c[1].comparison.ok());
+}
+
+TEST_F(StagedLayerChecks, AWrongStageValueIsFoundAndTheLayerStillMatches) {
+  write_tensor(0, ir::TensorData::from_values({1, 1, 3}, ir::DType::i32, {1, 383, 4}));
+  const std::vector<LayerCheck> c = check_layers(graph_, in_, stored_, dir_, dir_ / "input.txt");
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].comparison.mismatches, 1);
+  EXPECT_EQ(c[0].comparison.first_mismatch, 1);
+  EXPECT_EQ(c[0].comparison.expected, 383);
+  EXPECT_EQ(c[0].comparison.actual, 382);
+  EXPECT_TRUE(c[1].comparison.ok());
+}
+
+TEST_F(StagedLayerChecks, WithoutAStageFileEveryLayerHasOneCheck) {
+  fs::rename(dir_ / "out_layer1.txt", dir_ / "out_layer0.txt");
+  const std::vector<LayerCheck> c = check_layers(graph_, in_, stored_, dir_, dir_ / "input.txt");
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_FALSE(c[0].stage);
+  EXPECT_TRUE(c[0].comparison.ok());
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // only when everything matches; the last line is `N/N layers bit-exact`.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -14,7 +15,7 @@
 #include "commands.h"
 #include "wren/base/error.h"
 #include "wren/evaluation/golden.h"
-#include "wren/evaluation/golden_stages.h"
+#include "wren/evaluation/layer_checks.h"
 #include "wren/formats/dory_golden.h"
 #include "wren/frontend/import.h"
 #include "wren/ir/pass.h"
@@ -71,74 +72,47 @@ void run_verify(const VerifyOptions& o) {
   const ir::Graph& g = model.graph;
   const ir::TensorData input = evaluation::input_from_golden(input_file, g.tensor(g.input));
   const std::vector<ir::TensorData> stored = ir::run_reference(g, input);
-  // Golden files hold logical values: a wide add's copies are summed.
-  std::vector<ir::TensorData> outputs;
-  for (std::size_t i = 0; i < g.ops.size(); ++i)
-    outputs.push_back(evaluation::sum_copies(stored[i], g.tensor(g.ops[i].output).copies));
-
   const fs::path golden_dir = o.golden;
-  std::vector<std::string> names;
-  std::vector<bool> has_stage;
-  for (const ir::Op& op : g.ops) {
-    names.push_back(op.name);
-    has_stage.push_back(evaluation::has_golden_stage(op.params));
-  }
-  const std::vector<evaluation::LayerGoldens> staged =
-      evaluation::read_staged_goldens(golden_dir, names, has_stage, o.input);
-  std::vector<formats::GoldenTensor> golden;
-  for (const evaluation::LayerGoldens& l : staged) golden.push_back(l.output);
+  const std::vector<evaluation::LayerCheck> checks =
+      evaluation::check_layers(g, input, stored, golden_dir, o.input);
+  std::vector<const evaluation::LayerCheck*> layer_rows;  // the layers' outputs, without stages
+  for (const evaluation::LayerCheck& c : checks)
+    if (!c.stage) layer_rows.push_back(&c);
   if (!o.dump.empty()) {
     fs::create_directories(o.dump);
-    for (std::size_t i = 0; i < g.ops.size(); ++i) {
+    for (const evaluation::LayerCheck* c : layer_rows) {
       formats::write_dory_golden(
-          fs::path(o.dump) / fmt::format("out_layer{}.txt", i),
-          evaluation::to_golden(outputs[i], golden[i].name, golden[i].style));
+          fs::path(o.dump) / fmt::format("out_layer{}.txt", c->layer),
+          evaluation::to_golden(c->actual, c->expected.name, c->expected.style));
     }
   }
-  // Each tensor's reference value, for the stage values of fused ops.
-  std::vector<const ir::TensorData*> value_of(g.tensors.size(), nullptr);
-  value_of[static_cast<std::size_t>(g.input)] = &input;
-  for (std::size_t i = 0; i < g.ops.size(); ++i)
-    value_of[static_cast<std::size_t>(g.ops[i].output)] = &stored[i];
 
   fmt::print("{} ({} dialect, {} layers) against {}\n", o.model, ir::dialect_name(g.dialect),
              g.ops.size(), golden_dir.string());
   fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n", "layer", "name", "op", "shape",
              "elements", "mismatches", "first mismatch (h,w,c) expected/actual");
-  int exact = 0;
-  for (std::size_t i = 0; i < g.ops.size(); ++i) {
-    const auto& op = g.ops[i];
-    const auto row = [&](const std::string& index, const std::string& name, const char* type,
-                         const ir::TensorData& actual, const formats::GoldenTensor& expected) {
-      const evaluation::LayerComparison c = evaluation::compare_with_golden(actual, expected);
-      const std::string first = c.ok() ? "-"
-                                       : fmt::format("({},{},{}) {}/{}", c.first_h, c.first_w,
-                                                     c.first_c, c.expected, c.actual);
-      fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n", index, name, type,
-                 ir::to_text(actual.shape), c.elements, c.mismatches, first);
-      return c.ok();
-    };
-    bool ok = true;
-    if (staged[i].stage) {
-      // DORY's file of the sum before the output stage this add fuses.
-      const ir::TensorData stage =
-          evaluation::add_stage_value(op.add(), *value_of[static_cast<std::size_t>(op.inputs[0])],
-                                      *value_of[static_cast<std::size_t>(op.inputs[1])]);
-      ok = row(fmt::format("{}.s", i), op.name + " (sum)", "add stage", stage, *staged[i].stage);
-    }
-    ok = row(std::to_string(i), op.name, ir::op_type_name(op.type), outputs[i], golden[i]) && ok;
-    if (ok) ++exact;
+  std::vector<bool> layer_ok(g.ops.size(), true);
+  for (const evaluation::LayerCheck& c : checks) {
+    const evaluation::LayerComparison& m = c.comparison;
+    const std::string first = m.ok() ? "-"
+                                     : fmt::format("({},{},{}) {}/{}", m.first_h, m.first_w,
+                                                   m.first_c, m.expected, m.actual);
+    fmt::print("{:>5}  {:<24} {:<10} {:<16} {:>9} {:>10}  {}\n",
+               c.stage ? fmt::format("{}.s", c.layer) : std::to_string(c.layer), c.name, c.op,
+               ir::to_text(c.actual.shape), m.elements, m.mismatches, first);
+    if (!m.ok()) layer_ok[c.layer] = false;
   }
+  const auto exact = std::count(layer_ok.begin(), layer_ok.end(), true);
   bool outputs_ok = true;
   if (!g.outputs.empty() && !g.ops.empty()) {
-    const ir::TensorData& out = outputs.back();
+    const ir::TensorData& out = layer_rows.back()->actual;
     std::vector<int32_t> values;
     for (long long k = 0; k < out.elements(); ++k)
       values.push_back(out.at(static_cast<std::size_t>(k)));
     if (values.size() <= 16) {
       fmt::print("final outputs: [{}] (golden {}: [{}])\n", fmt::join(values, ", "),
-                 golden.back().file.filename().string(),
-                 fmt::join(formats::golden_integers(golden.back()), ", "));
+                 layer_rows.back()->expected.file.filename().string(),
+                 fmt::join(formats::golden_integers(layer_rows.back()->expected), ", "));
     }
     const fs::path output_file = golden_dir / "output.txt";
     if (fs::exists(output_file) && g.ops.back().type == ir::OpType::linear && out.elements() >= 2) {
