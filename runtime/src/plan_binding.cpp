@@ -554,6 +554,57 @@ void schedule_tiles(BoundNode& node) {
   }
 }
 
+// The input channels (features) a dense conv or linear layer reads per
+// output; 0 for ops without input-channel tiling.
+int k_tiled_inputs(const KernelParams& params) {
+  if (const auto* c = std::get_if<kernels::Conv2dParams>(&params))
+    return c->groups == 1 ? c->in_c : 0;
+  if (const auto* l = std::get_if<kernels::LinearParams>(&params)) return l->in_features;
+  return 0;
+}
+
+// Input-channel tiles: the executors carry the psum buffer from one tile of a
+// chain to the next, so a chain is consecutive, keeps one output region and
+// covers the node's input channels from 0, in order, flagged first and last.
+void check_input_channel_chains(const BoundNode& node,
+                                const flatbuffers::Vector<flatbuffers::Offset<fb::Tile>>& tiles,
+                                Where& w) {
+  const int node_inputs = k_tiled_inputs(node.params);
+  const fb::Tile* open = nullptr;
+  int next = 0;
+  for (flatbuffers::uoffset_t i = 0; i < tiles.size(); ++i) {
+    const fb::Tile& t = *tiles.Get(i);
+    w.tile = static_cast<int>(i);
+    if (t.in_ch_first() && t.in_ch_last()) {
+      if (open != nullptr) bad(w, "a whole tile inside an input-channel chain");
+      continue;
+    }
+    if (t.in_ch_first()) {
+      if (open != nullptr) bad(w, "starts an input-channel chain before the last one ended");
+      open = &t;
+      next = 0;
+    } else if (open == nullptr) {
+      bad(w, "continues an input-channel chain that no tile started");
+    } else if (t.out_row_begin() != open->out_row_begin() || t.out_rows() != open->out_rows() ||
+               t.out_col_begin() != open->out_col_begin() || t.out_cols() != open->out_cols() ||
+               t.out_ch_begin() != open->out_ch_begin() || t.out_chs() != open->out_chs()) {
+      bad(w, "output region differs from its input-channel chain's");
+    }
+    if (t.in_ch_begin() != next || t.in_chs() <= 0 ||
+        t.in_chs() != k_tiled_inputs(node.tiles[i].params)) {
+      bad(w, "input channels {} + {} (params {}), expected to start at {}", t.in_ch_begin(),
+          t.in_chs(), k_tiled_inputs(node.tiles[i].params), next);
+    }
+    next += t.in_chs();
+    if (t.in_ch_last()) {
+      if (next != node_inputs)
+        bad(w, "input-channel chain ends at {} of the node's {}", next, node_inputs);
+      open = nullptr;
+    }
+  }
+  if (open != nullptr) bad(w, "input-channel chain not ended by the last tile");
+}
+
 }  // namespace
 
 ArenaSizes plan_arena_sizes(const LoadedPlan& plan) {
@@ -743,6 +794,8 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
       if (f->tiles()->Get(ti) == nullptr) bad(w, "missing");
       bind_tile(bp, node, *f->tiles()->Get(ti), mem, w);
     }
+    check_input_channel_chains(node, *f->tiles(), w);
+    w.tile = -1;
     schedule_tiles(node);
     bp.nodes.push_back(std::move(node));
   }

@@ -279,6 +279,29 @@ TEST(CorruptPlans, LinearInputFeatureTilesMustFitTheirNode) {
                       "no psum buffer");
 }
 
+TEST(CorruptPlans, InputFeatureChainsMustBeConsecutiveInOrderAndComplete) {
+  std::vector<uint8_t> plan;
+  for (uint32_t seed = 1; plan.empty(); ++seed) {
+    const ir::Graph g = RandomNetBuilder(seed).build_linear_stack();
+    if (g.ops.size() != 1 || g.ops[0].linear().in_features < 1000) continue;
+    plan = compile(g, 600);
+  }
+  const auto unpacked = load_plan_bytes(plan, "p").unpack();
+  ASSERT_GE(unpacked->nodes[0]->tiles.size(), 3u);
+  ASSERT_FALSE(unpacked->nodes[0]->tiles[1]->in_ch_first);
+  ASSERT_FALSE(unpacked->nodes[0]->tiles[1]->in_ch_last);
+  const auto tiles = [](auto edit) { return [edit](fb::PlanT& p) { edit(p.nodes[0]->tiles); }; };
+  expect_invalid_plan(edited(plan, tiles([](auto& t) { t.erase(t.begin() + 1); })),
+                      "expected to start at");
+  expect_invalid_plan(edited(plan, tiles([](auto& t) { t.erase(t.begin()); })),
+                      "continues an input-channel chain that no tile started");
+  expect_invalid_plan(edited(plan, tiles([](auto& t) { t[1]->in_ch_first = true; })),
+                      "starts an input-channel chain before the last one ended");
+  expect_invalid_plan(edited(plan, tiles([](auto& t) { t[1]->out_ch_begin += 1; })),
+                      "output region differs from its input-channel chain's");
+  expect_invalid_plan(edited(plan, tiles([](auto& t) { t[1]->in_chs += 4; })), "input channels");
+}
+
 TEST(CorruptPlans, HugeTargetArenaIsRefused) {
   expect_invalid_plan(edited(small_plan(), [](fb::PlanT& p) { p.target->l3_bytes = 0xFFFFFFFFu; }),
                       "l3_bytes");
