@@ -3,7 +3,9 @@
 // values (steering clamped to [-1, 1], collision probability). The input is
 // a grayscale PGM/PNG/JPEG (200x200, or a 324x244 camera frame cropped as
 // the manifest says) or a DORY input.txt. `--dump DIR` writes every layer in
-// DORY's golden format (out_layer{i}.txt), each file atomically.
+// DORY's golden format (out_layer{i}.txt), each file atomically, as the plan
+// stores it: a tensor kept as channel copies has every copy as a channel
+// (what the emitted code's dumps hold); `--golden` compares summed values.
 // The crop, decode and perception parameters come from
 // runtime::resolve_perception: --manifest, else the plan's post nodes (wren
 // compile --manifest), else the defaults. With parameters from either,
@@ -243,7 +245,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--input", opts->input, "PGM/PNG/JPEG image or DORY input.txt")->required();
   add_exec_options(cmd, opts->exec,
                    "emulate (default: tiled, DMA, cluster) or fast (host kernels)");
-  cmd->add_option("--dump", opts->dump, "write every layer in DORY golden format to this folder");
+  cmd->add_option(
+      "--dump", opts->dump,
+      "write every layer in DORY golden format to this folder, as stored (channel copies kept)");
   cmd->add_option("--golden", opts->golden,
                   "folder of DORY golden files: compare every layer and the outputs with them");
   cmd->add_option("--format", opts->format, "text or json");
