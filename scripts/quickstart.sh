@@ -2,8 +2,9 @@
 # One command from a fresh Debian 12 machine to a verified, compiled and
 # explained PULP-Dronet plan: installs the dependencies, builds wren, then
 # verifies NEMO's PULP-Dronet against DORY's golden activations, compiles it
-# for GAP8, prints the cycle report (plot in out/), and runs the plan on a
-# real camera frame with the ToF frame nearest in time.
+# for GAP8 and prints the cycle report (plot in out/); then quantizes the
+# trained PULP-Dronet v2 the seed paper flew (models/pulp-dronet.toml) and
+# runs its plan on a real camera frame with the ToF frame nearest in time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -24,5 +25,6 @@ $wren compile --manifest models/nemo-dronet.toml -o out/nemo-dronet.wplan
 $wren report out/nemo-dronet.wplan --plot out/nemo-dronet.png
 flight=$data/data/flights/O0
 frame=$(ls "$flight/images" | sort -n | sed -n 100p)
-$wren run out/nemo-dronet.wplan --input "$flight/images/$frame" --tof "$flight/state_ToF.csv" \
+$wren compile --manifest models/pulp-dronet.toml -o out/pulp-dronet.wplan -q
+$wren run out/pulp-dronet.wplan --input "$flight/images/$frame" --tof "$flight/state_ToF.csv" \
   --time-ms "${frame%.jpeg}" --format text
