@@ -218,10 +218,17 @@ const std::map<std::string, Predictor>& predictors() {
       return dory_network_cycles(
           with_param_bits(onnx_graph("models/dory-suite/TCN_T/TCN.onnx"), 64), t);
     };
-    m["dory_tcn_test_library_cycles"] = [](const Target& t) {
-      return dory_network_cycles(
-          with_param_bits(onnx_graph(data_outside_shared("dory_tcn_test_library_cycles")), 64), t);
-    };
+    // Outside ../shared (data_outside_shared()); DORY ran all of them with
+    // 64-bit BN/ReLU parameters.
+    for (const char* id :
+         {"dory_tcn_test_library_cycles", "dory_residual2_cycles", "dory_dronet_no_pooling_cycles",
+          "dory_eegnet_1xw_cycles", "dory_eegnet_hx1_cycles", "dory_eegnetdw_1xw_cycles",
+          "dory_eegnetdw_hx1_cycles"}) {
+      const std::string model = data_outside_shared(id);
+      m[id] = [model](const Target& t) {
+        return dory_network_cycles(with_param_bits(onnx_graph(model), 64), t);
+      };
+    }
     m["dory_residual1_cycles"] = [](const Target& t) {
       return dory_network_cycles(
           with_param_bits(onnx_graph("models/dory-suite/Residual_connection_test_1/model_int.onnx"),
@@ -306,6 +313,12 @@ const std::vector<Anchor>& anchors() {
       {"dory_dscnn_cycles", check, 894814},
       {"dory_tcn_t_cycles", fit, 240111},
       {"dory_tcn_test_library_cycles", check, 2079002},
+      {"dory_residual2_cycles", check, 3436930},
+      {"dory_dronet_no_pooling_cycles", check, 8844734},
+      {"dory_eegnet_1xw_cycles", check, 469339},
+      {"dory_eegnet_hx1_cycles", check, 86988},
+      {"dory_eegnetdw_1xw_cycles", check, 442030},
+      {"dory_eegnetdw_hx1_cycles", check, 87322},
       {"dory_dronet_cycles", check, 7485495},
       {"dory_mobilenet_v1_cycles", check, 21746304},
       {"dory_mobilenet_v2_cycles", check, 24544774},
@@ -390,7 +403,17 @@ std::string mobilenet_v1_breakdown(const Target& target) {
 // In dory_examples (60dd66b) but not in ../shared: a copy next to it
 // (../dory-extra, same git blobs), present only where it was extracted.
 std::string data_outside_shared(const std::string& id) {
-  return id == "dory_tcn_test_library_cycles" ? "../dory-extra/TCN_test_library/TCN.onnx" : "";
+  static const std::map<std::string, std::string> models{
+      {"dory_tcn_test_library_cycles", "../dory-extra/TCN_test_library/TCN.onnx"},
+      {"dory_residual2_cycles", "../dory-extra/Residual_connection_test_2/model_int.onnx"},
+      {"dory_dronet_no_pooling_cycles", "../dory-extra/dronet_no_pooling/model_int.onnx"},
+      {"dory_eegnet_1xw_cycles", "../dory-extra/eegnet_1d_8b_1xW/eegnet_id_8b.onnx"},
+      {"dory_eegnet_hx1_cycles", "../dory-extra/eegnet_1d_8b_Hx1/eegnet_id_8b.onnx"},
+      {"dory_eegnetdw_1xw_cycles", "../dory-extra/eegnetDW_1d_8b_1xW/eegnet_id_8b.onnx"},
+      {"dory_eegnetdw_hx1_cycles", "../dory-extra/eegnetDW_1d_8b_Hx1/eegnet_id_8b.onnx"},
+  };
+  const auto it = models.find(id);
+  return it == models.end() ? "" : it->second;
 }
 
 bool is_network_anchor(const std::string& id) {

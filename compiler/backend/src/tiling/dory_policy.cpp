@@ -18,8 +18,9 @@ bool has(const TileSpace& space, KernelId id) {
 }
 
 // The PULP-NN kernel DORY's layer template calls, as wren's variant:
-// pulp_nn_pointwise_HoWo_parallel for 1x1 stride-1 convolutions,
-// pulp_nn_conv_Ho_parallel for the others (in 1-D networks, run with
+// pulp_nn_pointwise_HoWo_parallel for 1x1 stride-1 convolutions but the
+// first layer (layer_template.c at 6d01e9c tests `'Relu0' in func_name`
+// before the filter size), pulp_nn_conv_Ho_parallel for the others (in 1-D networks, run with
 // `--optional 1D_Conv`, pulp_nn_convolution_1D_uint8 and its siblings,
 // split over the time axis), pulp_nn_depthwise_generic and pulp_nn_linear; pooling and add have one
 // variant each.
@@ -29,7 +30,9 @@ KernelId dory_kernel(const TileSpace& space) {
   switch (f.family) {
     case LayerFamily::conv: {
       const bool pointwise = f.k_h == 1 && f.k_w == 1 && f.stride_h == 1 && f.stride_w == 1;
-      id = pointwise ? KernelId::conv2d_pointwise_howo : KernelId::conv2d_im2col_ho;
+      // The 1-D template has no first-layer rule.
+      const bool howo = pointwise && (f.conv1d || !f.first_layer);
+      id = howo ? KernelId::conv2d_pointwise_howo : KernelId::conv2d_im2col_ho;
       if (f.conv1d && !pointwise) id = KernelId::conv1d_im2col_wo;
       break;
     }

@@ -37,6 +37,7 @@ LayerFacts layer_facts(const ir::Graph& graph, const ir::Op& op, const Target& t
   f.l1_budget_bytes = target.l1_budget_bytes;
   f.requant = !op.rq.mul.empty();
   f.requant_param_bits = op.requant_param_bits;
+  f.first_layer = !graph.ops.empty() && &op == &graph.ops.front();
   switch (op.type) {
     case ir::OpType::conv2d: {
       const kernels::Conv2dParams& p = op.conv();

@@ -125,6 +125,9 @@ struct LayerFacts {
   // A convolution of a 1-D network: DORY runs it on its 1-D kernels.
   bool conv1d = false;
   int dilation_w = 1;
+  // The network's first layer (DORY's layer 0: its template runs it on the
+  // im2col kernel even when it is 1x1).
+  bool first_layer = false;
 };
 
 // The tile sizes a layer's descriptor allows, each list largest (the whole
