@@ -270,13 +270,14 @@ const std::map<std::string, Predictor>& predictors() {
 const std::vector<Anchor>& anchors() {
   using enum AnchorRole;
   // Measured values: gap8-measurements.md; DORY's logs (dory_examples
-  // network_tested/*.txt at 5084418) for PenguiNet_32 and dronet_complete.
+  // network_tested/*.txt at 5084418) for PenguiNet_32, dronet_complete and
+  // the networks of ../dory-extra.
   static const std::vector<Anchor> table{
       {"pulpnn_best_mac_per_cycle", fit, 15.5},
       {"gapsdk_linear_1core_cycles", fit, 1465880},
       {"gapsdk_linear_8core_cycles", fit, 223484},
-      {"gapsdk_conv5x5_1core_cycles", check, 17741015},
-      {"gapsdk_conv5x5_8core_cycles", check, 2281309},
+      {"gapsdk_conv5x5_1core_cycles", gap, 17741015},
+      {"gapsdk_conv5x5_8core_cycles", gap, 2281309},
       {"mnv1_conv1_cycles", fit, 830000},
       {"mnv1_dw1_cycles", fit, 913000},
       {"mnv1_pw2_cycles", check, 1091000},

@@ -213,6 +213,37 @@ TEST(DoryPolicy, OneDimensionalNetworkRunsTheColumnSplitKernel) {
   }
 }
 
+Compilation dory_compilation(const ir::Graph& g, Target& target) {
+  apply_policy_settings(TilerPolicy::dory, target);
+  Compilation c;
+  c.graph = &g;
+  c.target = &target;
+  c.tiler = TilerPolicy::dory;
+  run_backend_passes(c);
+  return c;
+}
+
+// DORY's layer template runs its layer 0 on pulp_nn_conv_Ho_parallel even
+// when it is 1x1 (the eegnets of dory_examples); later 1x1 layers run the
+// pointwise kernel.
+TEST(DoryPolicy, FirstLayerRunsTheIm2colKernelEvenWhenPointwise) {
+  const ir::Graph first = testing::make_conv_graph(1, 64, 16, 8, 1, 1, 0);
+  Target t1 = load_default_target();
+  const Compilation c1 = dory_compilation(first, t1);
+  expect_dory_plan(first, c1, TilerPolicy::dory, t1.l1_budget_bytes);
+  EXPECT_EQ(c1.tilings.front().kernel, kernels::KernelId::conv2d_im2col_ho);
+  const ir::Graph g = testing::make_depthwise_separable_graph(16);
+  Target t2 = load_default_target();
+  const Compilation c2 = dory_compilation(g, t2);
+  int pointwise = 0;
+  for (std::size_t i = 1; i < g.ops.size(); ++i) {
+    if (g.ops[i].type != ir::OpType::conv2d || g.ops[i].conv().k_h != 1) continue;
+    EXPECT_EQ(c2.tilings[i].kernel, kernels::KernelId::conv2d_pointwise_howo) << g.ops[i].name;
+    ++pointwise;
+  }
+  EXPECT_EQ(pointwise, 2);
+}
+
 TEST(DoryPolicy, DronetAndSeparablePlansAreValidAtEveryBudget) {
   int fallbacks = 0, layers = 0;
   for (const ir::Graph& g :
