@@ -20,10 +20,10 @@ bool has(const TileSpace& space, KernelId id) {
 // The PULP-NN kernel DORY's layer template calls, as wren's variant:
 // pulp_nn_pointwise_HoWo_parallel for 1x1 stride-1 convolutions but the
 // first layer (layer_template.c at 6d01e9c tests `'Relu0' in func_name`
-// before the filter size), pulp_nn_conv_Ho_parallel for the others (in 1-D networks, run with
-// `--optional 1D_Conv`, pulp_nn_convolution_1D_uint8 and its siblings,
-// split over the time axis), pulp_nn_depthwise_generic and pulp_nn_linear; pooling and add have one
-// variant each.
+// before the filter size), pulp_nn_conv_Ho_parallel for the others (in 1-D
+// networks, run with `--optional 1D_Conv`, pulp_nn_convolution_1D_uint8 and
+// its siblings, split over the time axis), pulp_nn_depthwise_generic and
+// pulp_nn_linear; pooling and add have one variant each.
 KernelId dory_kernel(const TileSpace& space) {
   const LayerFacts& f = space.facts;
   KernelId id = space.kernels.empty() ? KernelId::count : space.kernels.front();
