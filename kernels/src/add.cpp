@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "kernel_common.h"
 #include "wren/kernels/parallel_split.h"
@@ -174,6 +175,81 @@ __attribute__((target("avx2"))) void add_elements_avx2(const AddParams& p, const
   add_elements_int32(p, in1, in2, out, i, end);
 }
 
+// out_copies = k > 1 in int32 (add_fits_int32 and copies_fit_int32 hold):
+// s as add_elements_avx2 computes it, then k times y = clamp(v, lo, hi),
+// v -= y with the unsaturated y (store_copies), each y stored saturated to
+// the type by the packs (the saturation to int16 and then to 8 bits is the
+// saturation to 8 bits). Element i's copies go to out[i * k, i * k + k).
+template <class T1, class T2, class TO>
+__attribute__((target("avx2"))) void add_copies_avx2(const AddParams& p, const T1* in1,
+                                                     const T2* in2, TO* out, std::size_t begin,
+                                                     std::size_t end) {
+  const Stage32 s1(p.in1), s2(p.in2), so(p.out);
+  const __m256i m1 = _mm256_set1_epi32(static_cast<int32_t>(s1.mul));
+  const __m256i a1 = _mm256_set1_epi32(static_cast<int32_t>(s1.add));
+  const __m128i c1 = _mm_cvtsi32_si128(s1.shift);
+  const __m256i m2 = _mm256_set1_epi32(static_cast<int32_t>(s2.mul));
+  const __m256i a2 = _mm256_set1_epi32(static_cast<int32_t>(s2.add));
+  const __m128i c2 = _mm_cvtsi32_si128(s2.shift);
+  const __m256i mo = _mm256_set1_epi32(static_cast<int32_t>(so.mul));
+  const __m256i ao = _mm256_set1_epi32(static_cast<int32_t>(so.add));
+  const __m128i co = _mm_cvtsi32_si128(so.shift);
+  const __m128i cs = _mm_cvtsi32_si128(std::min(p.sum_shift, 31));
+  const __m256i lo = _mm256_set1_epi32(p.lo), hi = _mm256_set1_epi32(p.hi);
+  const int k = p.out_copies;
+  const auto uk = static_cast<std::size_t>(k);
+  std::size_t i = begin;
+  for (; i + 16 <= end; i += 16) {
+    __m256i v[2];
+    for (int h = 0; h < 2; ++h) {
+      const __m256i r1 = stage_avx2(load8_epi32(in1 + i + 8 * h), m1, a1, c1);
+      const __m256i r2 = stage_avx2(load8_epi32(in2 + i + 8 * h), m2, a2, c2);
+      v[h] = stage_avx2(_mm256_sra_epi32(_mm256_add_epi32(r1, r2), cs), mo, ao, co);
+    }
+    alignas(16) uint8_t copy[kMaxAddCopies][16];
+    __m128i bytes[kMaxAddCopies];
+    for (int j = 0; j < k; ++j) {
+      __m256i y[2];
+      for (int h = 0; h < 2; ++h) {
+        y[h] = _mm256_min_epi32(_mm256_max_epi32(v[h], lo), hi);
+        v[h] = _mm256_sub_epi32(v[h], y[h]);
+      }
+      const __m256i w = _mm256_permute4x64_epi64(_mm256_packs_epi32(y[0], y[1]), 0xD8);
+      const __m128i l = _mm256_castsi256_si128(w), u = _mm256_extracti128_si256(w, 1);
+      bytes[j] = std::is_signed_v<TO> ? _mm_packs_epi16(l, u) : _mm_packus_epi16(l, u);
+    }
+    TO* dst = out + i * uk;
+    if (k == 2) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm_unpacklo_epi8(bytes[0], bytes[1]));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 16), _mm_unpackhi_epi8(bytes[0], bytes[1]));
+      continue;
+    }
+    for (int j = 0; j < k; ++j) _mm_store_si128(reinterpret_cast<__m128i*>(copy[j]), bytes[j]);
+    for (std::size_t e = 0; e < 16; ++e) {
+      for (std::size_t j = 0; j < uk; ++j) std::memcpy(dst + e * uk + j, &copy[j][e], 1);
+    }
+  }
+  for (; i < end; ++i) {
+    const int32_t s = so(static_cast<int32_t>(static_cast<uint32_t>(s1(in1[i])) +
+                                              static_cast<uint32_t>(s2(in2[i]))) >>
+                         std::min(p.sum_shift, 31));
+    store_copies(p.out_type, out, i, k, s, p.lo, p.hi);
+  }
+}
+
+// Whether every residual v of the copies (add.h: v_0 = s, v_(j+1) = v_j -
+// clamp(v_j, lo, hi)) lies in int32 for all inputs: v_j - clamp(v_j) is
+// v_j - lo below lo, v_j - hi above hi, else 0.
+bool copies_fit_int32(const AddParams& p) {
+  const AddRange s = add_sum_range(p);
+  Interval v{s.lo, s.hi};
+  for (int j = 0; j < p.out_copies; ++j) {
+    if (!in_int32(v)) return false;
+    v = {std::min<__int128>(0, v.lo - p.lo), std::max<__int128>(0, v.hi - p.hi)};
+  }
+  return true;
+}
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593 in the intrinsics
@@ -268,6 +344,20 @@ void add_howo(const KernelCtx& ctx, const AddParams& p, const void* in1, const v
   const std::size_t begin = static_cast<std::size_t>(px.begin) * p.c;
   const std::size_t end = static_cast<std::size_t>(px.end) * p.c;
   if (begin >= end) return;
+  if (p.out_copies != 1 && effective_isa(ctx) >= Isa::avx2 && add_fits_int32(p) &&
+      copies_fit_int32(p)) {
+    auto run = [&]<class T1, class T2>(const T1* a, const T2* b) {
+      if (p.out_type == DType::i8) {
+        add_copies_avx2(p, a, b, static_cast<int8_t*>(out), begin, end);
+      } else {
+        add_copies_avx2(p, a, b, static_cast<uint8_t*>(out), begin, end);
+      }
+    };
+    detail::with_input_type(p.in1_type, [&]<class T1>() {
+      detail::with_input_type(p.in2_type, [&]<class T2>() { run(as<T1>(in1), as<T2>(in2)); });
+    });
+    return;
+  }
   if (p.out_copies != 1) {
     // Wide sums: the reference's arithmetic on this core's pixels (8-bit
     // elements: one byte each).

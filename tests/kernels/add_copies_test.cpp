@@ -152,5 +152,96 @@ TEST(AddCopies, HowoMatchesReference) {
   }
 }
 
+// add_howo's outputs for every ISA and core count 1..8 against add_ref.
+void expect_howo_matches_ref(const AddParams& p, const std::vector<uint8_t>& a,
+                             const std::vector<uint8_t>& b, const std::string& text) {
+  const std::size_t n_out = static_cast<std::size_t>(p.pixels) * p.out_channels();
+  std::vector<uint8_t> expected(n_out);
+  add_ref(p, a.data(), b.data(), expected.data());
+  for (Isa isa : testing::supported_isas()) {
+    for (int cores = 1; cores <= 8; ++cores) {
+      std::vector<uint8_t> out(n_out, 0x5A);
+      testing::run_cores(
+          testing::kAllHostThreads[cores % 3], cores, 0,
+          [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); }, isa);
+      ASSERT_EQ(out, expected) << text << " cores " << cores << " " << isa_name(isa);
+    }
+  }
+}
+
+// NEMO's shape of copies (unclamped sums of two u8 maps, 2 u8 copies) and
+// random ones, on maps long enough for the 16-element SIMD steps and their
+// tails; the draws must reach both clamps, a copy past the first holding
+// a nonzero rest, and the int32 path.
+TEST(AddCopies, SimdPathMatchesReferenceAtTheClampsAndTheRest) {
+  constexpr unsigned kSeed = 5151;
+  std::mt19937 rng(kSeed);
+  const DType types[] = {DType::u8, DType::i8};
+  int at_lo = 0, at_hi = 0, rest = 0, int32 = 0;
+  for (int i = 0; i < 80; ++i) {
+    AddParams p;
+    p.pixels = uniform(rng, 1, 120);
+    p.c = uniform(rng, 1, 40);
+    const bool nemo = i % 4 == 0;
+    p.in1_type = nemo ? DType::u8 : types[uniform(rng, 0, 1)];
+    p.in2_type = nemo ? DType::u8 : types[uniform(rng, 0, 1)];
+    p.out_type = nemo ? DType::u8 : types[uniform(rng, 0, 1)];
+    p.in1 = {true, uniform(rng, 1, 64), uniform(rng, -64, 64), uniform(rng, 0, 5)};
+    p.in2 = {true, uniform(rng, 1, 64), uniform(rng, -64, 64), uniform(rng, 0, 5)};
+    p.out = {chance(rng, 0.5), uniform(rng, 1, 64), uniform(rng, -200, 200), uniform(rng, 0, 6)};
+    p.sum_shift = chance(rng, 0.3) ? uniform(rng, 1, 3) : 0;
+    p.lo = uniform(rng, dtype_min(p.out_type), dtype_min(p.out_type) / 2);
+    p.hi = uniform(rng, dtype_max(p.out_type) / 2, dtype_max(p.out_type));
+    p.out_copies = nemo ? 2 : uniform(rng, 2, kMaxAddCopies);
+    if (nemo)
+      p = [&] {
+        AddParams q = p;
+        q.in1 = q.in2 = {true, 32, 0, 0};
+        q.out = {true, 1, 0, 5};
+        q.sum_shift = 0, q.lo = 0, q.hi = 255;
+        return q;
+      }();
+    const std::string text = "case " + std::to_string(i) + " copies " +
+                             std::to_string(p.out_copies) + " c " + std::to_string(p.c);
+    ASSERT_EQ(validate_add(p), "") << text;
+    const std::size_t n = static_cast<std::size_t>(p.pixels) * p.c;
+    const auto a = testing::random_bytes(rng, n), b = testing::random_bytes(rng, n);
+    expect_howo_matches_ref(p, a, b, text);
+    int32 += add_fits_int32(p);
+    std::vector<uint8_t> y(n * static_cast<std::size_t>(p.out_copies));
+    add_ref(p, a.data(), b.data(), y.data());
+    const auto value = [&](uint8_t byte) -> int {
+      return p.out_type == DType::i8 ? static_cast<int8_t>(byte) : byte;
+    };
+    for (std::size_t e = 0; e < y.size(); ++e) {
+      at_lo += value(y[e]) == p.lo;
+      at_hi += value(y[e]) == p.hi;
+      rest += e % static_cast<std::size_t>(p.out_copies) > 0 && y[e] != 0;
+    }
+  }
+  EXPECT_GT(at_lo, 100);
+  EXPECT_GT(at_hi, 100);
+  EXPECT_GT(rest, 100);
+  EXPECT_GE(int32, 70);
+}
+
+// Sums near 2^31 with a negative upper clamp: the rest after the first copy
+// leaves int32, so add_howo must take the int64 arithmetic and still match.
+TEST(AddCopies, RestOutsideInt32FallsBackExactly) {
+  AddParams p;
+  p.pixels = 40, p.c = 3;
+  p.in1_type = p.in2_type = DType::u8;
+  p.out_type = DType::i8;
+  p.in1 = p.in2 = {true, 4210752, 27, 0};  // 2 * (255 * mul + add) = 2^31 - 74
+  p.lo = -128, p.hi = -120;
+  p.out_copies = 2;
+  ASSERT_EQ(validate_add(p), "");
+  ASSERT_TRUE(add_fits_int32(p));  // the sum itself fits: only the rest does not
+  std::mt19937 rng(7);
+  auto a = testing::random_bytes(rng, 120), b = testing::random_bytes(rng, 120);
+  a[0] = b[0] = 255;
+  expect_howo_matches_ref(p, a, b, "rest outside int32");
+}
+
 }  // namespace
 }  // namespace wren::kernels

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "random_requant.h"
@@ -398,7 +399,8 @@ TEST(HostConv2d, RowLayoutIsChosenForShortKernelRows) {
   if (!host::isa_supported(Isa::avx2)) GTEST_SKIP() << "no AVX2";
   Conv2dParams p;
   p.in_h = p.in_w = 20, p.out_h = p.out_w = 16, p.k_h = p.k_w = 5, p.out_c = 8;
-  std::vector<int8_t> w(8 * 25 * 4, 1);
+  std::vector<int8_t> w(8 * 25 * 4);
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = static_cast<int8_t>(i % 7) - 3;  // unrepeated
   p.in_c = 1;
   EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_taps, 6);
   p.in_c = 3;
@@ -407,6 +409,49 @@ TEST(HostConv2d, RowLayoutIsChosenForShortKernelRows) {
   EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_taps, 0);
   p.in_c = 1, p.in_w = 9, p.out_w = 5;  // narrower than a block: columns
   EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_taps, 0);
+}
+
+// Weights repeated over groups of k input channels (the consumers of an
+// add's out_copies): AVX2 sums each group while unfolding and multiplies
+// once; the reference's bits on random shapes, both layouts, every input
+// extreme (k * 255 or k * -128 per group), partial sums and core counts.
+// One weight off the pattern packs the channels unsummed.
+TEST(HostConv2d, RepeatedWeightsSumTheInputCopiesExactly) {
+  if (!host::isa_supported(Isa::avx2)) GTEST_SKIP() << "no AVX2";
+  std::mt19937 rng(8086);
+  const auto u = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  int rows = 0, columns = 0;
+  for (int n = 0; n < 150; ++n) {
+    Case c = random_case(rng);
+    Conv2dParams& p = c.p;
+    const int k = n % 4 == 0 ? 2 : u(2, 8);
+    const int logical = u(1, 12);
+    p.in_c = logical * k;
+    c.in.resize(static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c);
+    const int fill = u(0, 3);  // random, all maximal, all minimal, all 0
+    for (auto& v : c.in) {
+      v = fill == 0 ? static_cast<uint8_t>(rng()) : fill == 1 ? 255 : fill == 2 ? 0x80 : 0;
+      if (fill == 1 && p.in_type == DType::i8) v = 127;
+    }
+    c.w.resize(static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c);
+    for (std::size_t i = 0; i < c.w.size(); i += static_cast<std::size_t>(k)) {
+      const auto w = static_cast<int8_t>(u(0, 3) == 0 ? -128 : static_cast<int>(rng() % 256) - 128);
+      for (int j = 0; j < k; ++j) c.w[i + static_cast<std::size_t>(j)] = w;
+    }
+    ASSERT_EQ(validate_conv2d(p), "") << "case " << n;
+    const std::string text = "case " + std::to_string(n) + " copies " + std::to_string(k) +
+                             " in_c " + std::to_string(p.in_c) + " k " + std::to_string(p.k_h) +
+                             "x" + std::to_string(p.k_w) + " in " + dtype_name(p.in_type);
+    const host::PackedConv2d packed = host::pack_conv2d(p, c.w.data(), Isa::avx2);
+    ASSERT_EQ(packed.in_copies % k, 0) << text;
+    (packed.row_taps > 0 ? rows : columns) += 1;
+    EXPECT_EQ(run_host(c, Isa::avx2, 1 + n % 3, static_cast<Prepare>(n % 3)), run_ref(c)) << text;
+    c.w[1] = static_cast<int8_t>(c.w[1] ^ 1);
+    ASSERT_EQ(host::pack_conv2d(p, c.w.data(), Isa::avx2).in_copies, 1) << text;
+    EXPECT_EQ(run_host(c, Isa::avx2, 2), run_ref(c)) << text << " unrepeated";
+  }
+  EXPECT_GE(rows, 10);
+  EXPECT_GE(columns, 10);
 }
 
 TEST(HostConv2d, OnlyDenseConvolutionsAreSupported) {

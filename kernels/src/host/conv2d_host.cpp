@@ -309,27 +309,34 @@ void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
 }
 
 // Isa::avx2: int16 pairs of 16 channels, in window order (columns) or with
-// every kernel row padded to an even row_taps (row layout).
+// every kernel row padded to an even row_taps (row layout); one tap per
+// group of in_copies input channels (logical tap i is physical i * copies).
 void pack_avx2(PackedConv2d& pk, const int8_t* weights_ohwi) {
   const Conv2dParams& p = pk.params;
-  const int row = p.k_w * p.in_c;
-  pk.row_taps = avx2::use_row_layout(p) ? (row + 1) / 2 * 2 : 0;
+  const int physical_k = pk.k;
+  pk.in_copies = avx2::repeated_input_copies(p, weights_ohwi);
+  const Conv2dParams lp = avx2::logical_params(pk);
+  pk.k = lp.k_h * lp.k_w * lp.in_c;
+  pk.k4 = (pk.k + 3) / 4 * 4;
+  const int row = lp.k_w * lp.in_c;
+  pk.row_taps = avx2::use_row_layout(lp) ? (row + 1) / 2 * 2 : 0;
   const int taps = pk.row_taps > 0 ? p.k_h * pk.row_taps : pk.k4;
   const int stride = pk.row_taps > 0 ? pk.row_taps : row;  // packed taps per kernel row
   pk.weights16.assign(static_cast<std::size_t>(pk.oc_pad) * taps, 0);
   pk.acc_bound.assign(static_cast<std::size_t>(p.out_c), 0);
   const int32_t max_input = p.in_type == DType::u8 ? 255 : 128;
   for (int o = 0; o < p.out_c; ++o) {
-    const int8_t* src = weights_ohwi + static_cast<std::size_t>(o) * pk.k;
+    const int8_t* src = weights_ohwi + static_cast<std::size_t>(o) * physical_k;
     int32_t magnitude = 0;  // <= k * 128: validate_conv2d bounds k * 255 * 128 < 2^31
-    for (int i = 0; i < pk.k; ++i) magnitude += src[i] < 0 ? -src[i] : src[i];
+    for (int i = 0; i < physical_k; ++i) magnitude += src[i] < 0 ? -src[i] : src[i];
     pk.acc_bound[static_cast<std::size_t>(o)] = magnitude * max_input;
     int16_t* block = pk.weights16.data() + static_cast<std::size_t>(o / kLanes) * taps * kLanes +
                      static_cast<std::size_t>(o % kLanes) * 2;
     for (int ky = 0; ky < p.k_h; ++ky) {
       for (int t = 0; t < row; ++t) {
         const int i = ky * stride + t;
-        block[static_cast<std::size_t>(i / 2) * kLanes * 2 + i % 2] = src[ky * row + t];
+        block[static_cast<std::size_t>(i / 2) * kLanes * 2 + i % 2] =
+            src[static_cast<std::size_t>(ky * row + t) * pk.in_copies];
       }
     }
   }

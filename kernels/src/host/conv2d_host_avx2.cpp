@@ -85,7 +85,7 @@ std::size_t table_bytes(const PackedConv2d& pk) {
 // from ((out_w - 1 + kPixels - 1) * stride_w) * in_c; the fill writes
 // pad_left + in_w columns. Rounded to 16 for the vector stores.
 std::size_t unfolded_row_elems(const PackedConv2d& pk) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
   const auto c = static_cast<std::size_t>(p.in_c);
   const std::size_t read =
       static_cast<std::size_t>(p.out_w - 1 + kPixels - 1) * p.stride_w * c + pk.row_taps;
@@ -117,22 +117,51 @@ WREN_AVX2_INLINE void zero16(int16_t* dst, std::size_t n) {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), _mm256_setzero_si256());
 }
 
-// dst[i] = src[i] for i < n (same overrun as zero16); 16-byte reads only
-// where they stay inside the input.
+// The sums of 16 adjacent pairs, in order: vpmaddubsw with 1s (unsigned
+// by signed bytes; |pair sum| <= 510, no saturation).
 template <class T>
-WREN_AVX2_INLINE void widen_run(const T* src, std::size_t n, int16_t* dst, const T* in_end) {
+WREN_AVX2_INLINE __m256i pair_sums16(const T* p) {
+  const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  const __m256i ones = _mm256_set1_epi8(1);
+  if constexpr (std::is_signed_v<T>) {
+    return _mm256_maddubs_epi16(ones, v);
+  } else {
+    return _mm256_maddubs_epi16(v, ones);
+  }
+}
+
+// dst[i] = src[i * copies] + ... + src[i * copies + copies - 1] for i < n
+// (same overrun as zero16); vector reads only where they stay inside the
+// input.
+template <class T>
+WREN_AVX2_INLINE void widen_run(const T* src, std::size_t n, int16_t* dst, const T* in_end,
+                                int copies) {
   const auto readable = static_cast<std::size_t>(in_end - src);
   std::size_t i = 0;
-  for (; i < n && i + 16 <= readable; i += 16)
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), widen16(src + i));
-  for (; i < n; ++i) dst[i] = src[i];
+  if (copies == 1) {
+    for (; i < n && i + 16 <= readable; i += 16)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), widen16(src + i));
+    for (; i < n; ++i) dst[i] = src[i];
+    return;
+  }
+  if (copies == 2) {
+    for (; i < n && 2 * i + 32 <= readable; i += 16)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), pair_sums16(src + 2 * i));
+  }
+  const auto k = static_cast<std::size_t>(copies);
+  for (; i < n; ++i) {
+    int sum = 0;
+    for (std::size_t j = 0; j < k; ++j) sum += src[i * k + j];
+    dst[i] = static_cast<int16_t>(sum);
+  }
 }
 
 // Unfolds output pixel (oy, ox) into k int16 (padding 0); the k..k4 tail
-// holds anything finite (its weights are 0).
+// holds anything finite (its weights are 0). `p` is the logical convolution:
+// the input has p.in_c * copies channels.
 template <class T>
-WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* in_end, int oy,
-                                   int ox, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                   int oy, int ox, int16_t* dst) {
   const std::size_t run = static_cast<std::size_t>(p.in_c);
   const std::size_t row = run * static_cast<std::size_t>(p.k_w);
   const int ix0 = ox * p.stride_w - p.pad_left;
@@ -148,19 +177,19 @@ WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* 
       continue;
     }
     if (lead > 0) zero16(dst, lead);
-    const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix0 + kx_begin) * run;
-    widen_run(src, body, dst + lead, in_end);
+    const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix0 + kx_begin) * run * copies;
+    widen_run(src, body, dst + lead, in_end, copies);
     if (lead + body < row) zero16(dst + lead + body, row - lead - body);
   }
 }
 
 // Pixels pix .. pix + n - 1 (row-major over the output map) into columns.
 template <class T>
-WREN_AVX2_INLINE void unfold_block(const Conv2dParams& p, const T* in, const T* in_end, int pix,
-                                   int n, std::size_t col_elems, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_block(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                   int pix, int n, std::size_t col_elems, int16_t* dst) {
   int oy = pix / p.out_w, ox = pix % p.out_w;
   for (int q = 0; q < n; ++q, dst += col_elems) {
-    unfold_pixel(p, in, in_end, oy, ox, dst);
+    unfold_pixel(p, in, in_end, copies, oy, ox, dst);
     if (++ox == p.out_w) ox = 0, ++oy;
   }
 }
@@ -442,9 +471,10 @@ WREN_AVX2_INLINE Epilogue make_epilogue(const PackedConv2d& pk, const Conv2dData
 template <class T, DType Out, bool kAccIn>
 WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
                            Range pixels) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
+  const int copies = pk.in_copies;
   const T* in = static_cast<const T*>(d.in);
-  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c;
+  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * pk.params.in_c;
   std::byte* scratch = ctx.scratch.data();
   int16_t* cols[2] = {reinterpret_cast<int16_t*>(scratch),
                       reinterpret_cast<int16_t*>(scratch + block_bytes(pk))};
@@ -457,12 +487,12 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
   const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
   const DotShape shape{1, pk.k4 / 2, 0, col_elems * sizeof(int16_t)};
   int which = 0;
-  unfold_block(p, in, in_end, first, std::min(kPixels, last - first), col_elems, cols[0]);
+  unfold_block(p, in, in_end, copies, first, std::min(kPixels, last - first), col_elems, cols[0]);
   for (int pix = first; pix < last; pix += kPixels, which ^= 1) {
     const int n_pix = std::min(kPixels, last - pix);
     if (pix + kPixels < last)
-      unfold_block(p, in, in_end, pix + kPixels, std::min(kPixels, last - pix - kPixels), col_elems,
-                   cols[which ^ 1]);
+      unfold_block(p, in, in_end, copies, pix + kPixels, std::min(kPixels, last - pix - kPixels),
+                   col_elems, cols[which ^ 1]);
     const std::size_t index0 = static_cast<std::size_t>(pix) * p.out_c;
     for (int o0 = 0; o0 < p.out_c; o0 += kLanes) {
       block<Out, kAccIn>(cols[which], shape, pk.weights16.data() + (o0 / kLanes) * block_stride,
@@ -476,8 +506,8 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
 // element ox * stride_w * in_c of unfolded row ky, so the products read the
 // rows in place (no column per pixel). Blocks stay inside an output row.
 template <class T>
-WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* in_end, int oy,
-                                  std::size_t row_elems, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                  int oy, std::size_t row_elems, int16_t* dst) {
   const std::size_t lead = static_cast<std::size_t>(p.pad_left) * p.in_c;
   const std::size_t body = static_cast<std::size_t>(p.in_w) * p.in_c;
   for (int ky = 0; ky < p.k_h; ++ky, dst += row_elems) {
@@ -487,7 +517,7 @@ WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* i
       continue;
     }
     if (lead > 0) zero16(dst, lead);
-    widen_run(in + static_cast<std::size_t>(iy) * body, body, dst + lead, in_end);
+    widen_run(in + static_cast<std::size_t>(iy) * body * copies, body, dst + lead, in_end, copies);
     if (lead + body < row_elems) zero16(dst + lead + body, row_elems - lead - body);
   }
 }
@@ -495,9 +525,9 @@ WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* i
 template <class T, DType Out, bool kAccIn>
 WREN_AVX2 void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
                         Range pixels) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
   const T* in = static_cast<const T*>(d.in);
-  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c;
+  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * pk.params.in_c;
   std::byte* scratch = ctx.scratch.data();
   auto* rows = reinterpret_cast<int16_t*>(scratch);
   const std::size_t row_elems = unfolded_row_elems(pk);
@@ -509,7 +539,7 @@ WREN_AVX2 void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv
   for (int pix = pixels.begin; pix < pixels.end;) {
     const int oy = pix / p.out_w;
     const int row_end = std::min(pixels.end, (oy + 1) * p.out_w);
-    unfold_rows(p, in, in_end, oy, row_elems, rows);
+    unfold_rows(p, in, in_end, pk.in_copies, oy, row_elems, rows);
     for (int n_pix = 0; pix < row_end; pix += n_pix) {
       n_pix = std::min(kPixels, row_end - pix);
       const int16_t* x = rows + static_cast<std::size_t>(pix - oy * p.out_w) * pixel_elems;
@@ -566,6 +596,25 @@ Range split_pixels(const PackedConv2d& packed, int core, int cores) {
     return std::min(b * kPixels, pixels);
   };
   return Range{start(r.begin), start(r.end)};
+}
+
+int repeated_input_copies(const Conv2dParams& p, const int8_t* weights_ohwi) {
+  constexpr int kMaxCopies = 8;  // kernels::kMaxAddCopies
+  const std::size_t n = static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c;
+  for (int k = kMaxCopies; k >= 2; --k) {
+    if (p.in_c % k != 0) continue;
+    bool repeated = true;
+    for (std::size_t i = 0; i < n && repeated; ++i)
+      repeated = weights_ohwi[i] == weights_ohwi[i - i % static_cast<std::size_t>(k)];
+    if (repeated) return k;
+  }
+  return 1;
+}
+
+Conv2dParams logical_params(const PackedConv2d& packed) {
+  Conv2dParams p = packed.params;
+  p.in_c /= packed.in_copies;
+  return p;
 }
 
 bool use_row_layout(const Conv2dParams& p) {

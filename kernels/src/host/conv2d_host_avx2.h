@@ -12,6 +12,14 @@ namespace wren::kernels::host::avx2 {
 // kernel row (first layers), a map at least one block wide.
 bool use_row_layout(const Conv2dParams& p);
 
+// The largest k <= 8 such that every weight repeats over each group of k
+// consecutive input channels (PackedConv2d::in_copies), else 1.
+int repeated_input_copies(const Conv2dParams& p, const int8_t* weights_ohwi);
+
+// packed.params with in_c / in_copies input channels: the convolution the
+// products compute on the summed input.
+Conv2dParams logical_params(const PackedConv2d& packed);
+
 // Scratch bytes one core needs for `packed` (packed.isa == Isa::avx2).
 std::size_t scratch_bytes(const PackedConv2d& packed);
 

@@ -62,6 +62,13 @@ struct PackedConv2d {
   // taps padded with zero weights to row_taps, even).
   std::vector<int16_t> weights16;
   int row_taps = 0;  // Isa::avx2: > 0 for the row layout (short kernel rows)
+  // Isa::avx2: input channels summed into one before the products. When
+  // every weight repeats over groups of in_copies consecutive input
+  // channels (the consumers of an add's out_copies), w * x_0 + ... + w *
+  // x_(k-1) = w * (x_0 + ... + x_(k-1)): the unfold sums each group into one
+  // int16 (|sum| <= 8 * 255) and the weights keep one tap per group, so k,
+  // k4 and weights16 count in_c / in_copies channels per tap.
+  int in_copies = 1;
   // Isa::avx2: per output channel, the largest |window sum| (sum of |w| times
   // the largest input magnitude): where it times |mul| plus |add| fits
   // int32, the epilogue requantizes in 32 bits.
