@@ -590,7 +590,13 @@ Range split_pixels(const PackedConv2d& packed, int core, int cores) {
   const int per_row = packed.row_taps > 0 ? (p.out_w + kPixels - 1) / kPixels : 0;
   const int pixels = p.out_h * p.out_w;
   const int blocks = per_row > 0 ? p.out_h * per_row : (pixels + kPixels - 1) / kPixels;
-  const Range r = split_range(blocks, core, cores);
+  // Balanced (share c starts at block floor(c * blocks / cores)), not
+  // split_range's ceil chunks: fast mode runs 8 shares on 2 threads, and 9
+  // blocks (a 7x7 map) in chunks of 2 would leave 8 to the first 4 shares.
+  const auto first_block = [&](int c) {
+    return static_cast<int>(static_cast<int64_t>(blocks) * c / cores);
+  };
+  const Range r{first_block(core), first_block(core + 1)};
   const auto start = [&](int b) {
     if (per_row > 0) return b / per_row * p.out_w + b % per_row * kPixels;
     return std::min(b * kPixels, pixels);

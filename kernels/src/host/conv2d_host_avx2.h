@@ -24,7 +24,7 @@ Conv2dParams logical_params(const PackedConv2d& packed);
 std::size_t scratch_bytes(const PackedConv2d& packed);
 
 // The output pixels (row-major over the map) of share `core` of `cores`:
-// split_range over the 6-pixel blocks (per output row in the row layout).
+// a balanced split of the 6-pixel blocks (per output row in the row layout).
 Range split_pixels(const PackedConv2d& packed, int core, int cores);
 
 // PackedConv2d::requant_table for `rq` (see prepare_requant).
