@@ -78,14 +78,21 @@ ClusterTeam::ClusterTeam(int num_cores, int host_threads)
          host_threads);
   }
   permits_ = host_threads_;
-  threads_.reserve(static_cast<size_t>(num_cores_));
-  for (int core = 0; core < num_cores_; ++core) {
-    threads_.emplace_back([this, core] { core_main(core); });
+  start_threads(host_threads_ - 1);  // the fork_independent() runners
+}
+
+void ClusterTeam::start_threads(int count) {
+  // Only the forking thread (caller_mutex_ or the constructor) writes; a
+  // reader looks at the first started_ threads only (core_of_this_thread).
+  for (int core = started_.load(); core < count; ++core) {
+    threads_[static_cast<size_t>(core)] = std::thread([this, core] { core_main(core); });
+    started_.store(core + 1);
   }
 }
 
 ClusterTeam::~ClusterTeam() {
-  for (int core = 0; core < num_cores_; ++core) {
+  const int started = started_.load();
+  for (int core = 0; core < started; ++core) {
     CoreSlot& slot = slots_[static_cast<size_t>(core)];
     {
       std::lock_guard lock(slot.mutex);
@@ -93,7 +100,7 @@ ClusterTeam::~ClusterTeam() {
     }
     slot.cv.notify_one();
   }
-  for (auto& thread : threads_) thread.join();
+  for (int core = 0; core < started; ++core) threads_[static_cast<size_t>(core)].join();
 }
 
 uint64_t ClusterTeam::fork_count() const {
@@ -102,7 +109,8 @@ uint64_t ClusterTeam::fork_count() const {
 
 int ClusterTeam::core_of_this_thread() const {
   const auto self = std::this_thread::get_id();
-  for (size_t core = 0; core < threads_.size(); ++core) {
+  const auto started = static_cast<size_t>(started_.load());
+  for (size_t core = 0; core < started; ++core) {
     if (threads_[core].get_id() == self) return static_cast<int>(core);
   }
   return -1;
@@ -168,6 +176,7 @@ void ClusterTeam::check_not_nested(const char* what) const {
 void ClusterTeam::fork(CoreFunction fn) {
   check_not_nested("fork");
   std::lock_guard serial(caller_mutex_);
+  start_threads(num_cores_);
   start_fork(fn);
   join_fork();
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <set>
 #include <stdexcept>
@@ -304,6 +305,33 @@ TEST(ClusterTeam, CreatingAndDestroyingTeamsJoinsCleanly) {
       EXPECT_EQ(calls.load(), idle.num_cores());
     }
   }
+}
+
+// Threads of this process (Linux: one /proc/self/task entry each).
+int process_threads() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/task")) ++n;
+  return n;
+}
+
+// Fast mode's team (8 shares on 2 threads) runs only fork_independent():
+// one runner thread, not 8; the other cores start with the first fork().
+TEST(ClusterTeamIndependent, OnlyTheRunnersStartUntilTheFirstFork) {
+  if (!std::filesystem::exists("/proc/self/task")) GTEST_SKIP() << "no /proc";
+  test::Watchdog watchdog(60s, "lazy threads");
+  const int before = process_threads();
+  ClusterTeam team(8, 2);
+  for (int i = 0; i < 10; ++i) team.fork_independent([](int) {});
+  EXPECT_EQ(process_threads() - before, 1);
+  std::atomic<int> calls{0};
+  team.fork([&](int) {
+    ++calls;
+    team.barrier();
+  });
+  EXPECT_EQ(calls.load(), 8);
+  EXPECT_EQ(process_threads() - before, 8);
+  for (int i = 0; i < 10; ++i) team.fork_independent([](int) {});
+  EXPECT_EQ(process_threads() - before, 8);
 }
 
 TEST(ClusterTeamIndependent, RunsEveryCoreIdOnceOnAtMostHostThreads) {

@@ -11,7 +11,10 @@
 //
 // Contract:
 // - Each emulated core is its own host thread, started once and reused by
-//   every fork. `host_threads` (1..N, clamped to N) bounds how many cores
+//   every fork: the host_threads - 1 runners of fork_independent() at
+//   construction, the others at the first fork() (a team that only runs
+//   fork_independent(), as fast mode's 8 shares on 2 threads, has 1 thread
+//   besides the caller). `host_threads` (1..N, clamped to N) bounds how many cores
 //   execute at the same time: a core holds one of `host_threads` permits
 //   while it runs and gives it back while it waits in barrier(), so barriers
 //   work for any host_threads. Results must not depend on it; only speed does.
@@ -116,6 +119,7 @@ class ClusterTeam {
     bool aborted = false;             // a core of the current fork threw (mutex)
     bool independent = false;         // running fork_independent() work (own thread only)
   };
+  void start_threads(int count);  // cores [started_, count), if not running yet
   void core_main(int core_id);
   void start_fork(const CoreFunction& fn);
   void join_fork();
@@ -171,7 +175,8 @@ class ClusterTeam {
   int permits_ = 0;
 
   std::array<CoreSlot, kMaxCores> slots_;
-  std::vector<std::thread> threads_;
+  std::array<std::thread, kMaxCores> threads_;  // the first started_ are running
+  std::atomic<int> started_{0};
 };
 
 }  // namespace wren::runtime
