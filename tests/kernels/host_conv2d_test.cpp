@@ -237,7 +237,7 @@ TEST(HostConv2d, DronetFirstLayerShapeMatchesReference) {
 TEST(HostConv2d, RowLayoutMatchesTheReferenceOnRandomShapes) {
   std::mt19937 rng(5151);
   const auto u = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
-  int rows_seen = 0;
+  int rows_seen = 0, paired_seen = 0;
   for (int n = 0; n < 120; ++n) {
     Case c = random_case(rng);
     Conv2dParams& p = c.p;
@@ -264,8 +264,12 @@ TEST(HostConv2d, RowLayoutMatchesTheReferenceOnRandomShapes) {
     for (Isa isa : {Isa::portable, Isa::avx2, Isa::avx512_vnni}) {
       if (!host::isa_supported(isa)) continue;
       if (isa == Isa::avx2) {
-        ASSERT_GT(host::pack_conv2d(p, c.w.data(), isa).row_taps, 0);
+        const host::PackedConv2d packed = host::pack_conv2d(p, c.w.data(), isa);
+        ASSERT_GT(packed.row_taps, 0);
+        // Odd kernel rows pair up (tap t of row 2j with tap t of row 2j + 1).
+        ASSERT_EQ(packed.row_pairs, p.in_c * p.k_w % 2 == 1 ? p.k_h / 2 : 0);
         ++rows_seen;
+        paired_seen += packed.row_pairs > 0;
       }
       EXPECT_EQ(run_host(c, isa, cores), expected)
           << host::isa_name(isa) << " case " << n << " " << p.in_h << "x" << p.in_w << "x" << p.in_c
@@ -276,6 +280,7 @@ TEST(HostConv2d, RowLayoutMatchesTheReferenceOnRandomShapes) {
   }
   if (host::isa_supported(Isa::avx2)) {
     EXPECT_EQ(rows_seen, 120);
+    EXPECT_GE(paired_seen, 20);
   }
 }
 
@@ -403,6 +408,7 @@ TEST(HostConv2d, RowLayoutIsChosenForShortKernelRows) {
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = static_cast<int8_t>(i % 7) - 3;  // unrepeated
   p.in_c = 1;
   EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_taps, 6);
+  EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_pairs, 2);  // 2 * 5 + 3 steps
   p.in_c = 3;
   EXPECT_EQ(host::pack_conv2d(p, w.data(), Isa::avx2).row_taps, 16);
   p.in_c = 4;  // 20 taps a row: columns

@@ -320,8 +320,10 @@ void pack_avx2(PackedConv2d& pk, const int8_t* weights_ohwi) {
   pk.k4 = (pk.k + 3) / 4 * 4;
   const int row = lp.k_w * lp.in_c;
   pk.row_taps = avx2::use_row_layout(lp) ? (row + 1) / 2 * 2 : 0;
-  const int taps = pk.row_taps > 0 ? p.k_h * pk.row_taps : pk.k4;
-  const int stride = pk.row_taps > 0 ? pk.row_taps : row;  // packed taps per kernel row
+  pk.row_pairs = pk.row_taps > 0 && row % 2 == 1 ? p.k_h / 2 : 0;
+  const int paired = 2 * pk.row_pairs;  // kernel rows in pairs
+  const int taps = pk.row_taps > 0 ? paired * row + (p.k_h - paired) * pk.row_taps : pk.k4;
+  const int stride = pk.row_taps > 0 ? pk.row_taps : row;  // packed taps per unpaired kernel row
   pk.weights16.assign(static_cast<std::size_t>(pk.oc_pad) * taps, 0);
   pk.acc_bound.assign(static_cast<std::size_t>(p.out_c), 0);
   const int32_t max_input = p.in_type == DType::u8 ? 255 : 128;
@@ -334,7 +336,9 @@ void pack_avx2(PackedConv2d& pk, const int8_t* weights_ohwi) {
                      static_cast<std::size_t>(o % kLanes) * 2;
     for (int ky = 0; ky < p.k_h; ++ky) {
       for (int t = 0; t < row; ++t) {
-        const int i = ky * stride + t;
+        // Paired rows: step (ky / 2) * row + t, slot ky % 2.
+        const int i = ky < paired ? 2 * ((ky / 2) * row + t) + ky % 2
+                                  : paired * row + (ky - paired) * stride + t;
         block[static_cast<std::size_t>(i / 2) * kLanes * 2 + i % 2] =
             src[static_cast<std::size_t>(ky * row + t) * pk.in_copies];
       }

@@ -93,10 +93,11 @@ std::size_t unfolded_row_elems(const PackedConv2d& pk) {
   return (std::max(read, filled) + 15) / 16 * 16;
 }
 
-// k_h unfolded rows and room for the last one's vector overrun (kTail).
+// k_h unfolded rows and room for the last one's vector overrun (kTail),
+// then row_pairs interleaved pairs of them (twice as long).
 std::size_t rows_bytes(const PackedConv2d& pk) {
   const std::size_t elems =
-      static_cast<std::size_t>(pk.params.k_h) * unfolded_row_elems(pk) + kTail;
+      static_cast<std::size_t>(pk.params.k_h + 2 * pk.row_pairs) * unfolded_row_elems(pk) + kTail;
   return (elems * sizeof(int16_t) + 63) / 64 * 64;
 }
 
@@ -276,15 +277,20 @@ WREN_AVX2_INLINE void store_pair(__m256i a0, __m256i a1, __m256i b0, __m256i b1,
   if (has_b) std::memcpy(out + ib, tmp[1], static_cast<std::size_t>(n_ch));
 }
 
-// Where a block's int16 pairs lie: `runs` runs of `steps` pairs, run r at
-// r * run_elems from the block's start, pixel q's q * pixel_stride_bytes
-// further. Columns: one run of k4 / 2 pairs per column. Row layout: one run
-// of row_taps / 2 pairs per kernel row, in the unfolded input rows.
-struct DotShape {
-  int runs = 1;
+// Where a block's int16 pairs lie: per group, `runs` runs of `steps`
+// pairs, run r at start + r * run_elems, pixel q's q * pixel_stride_bytes
+// further. Columns: one run of k4 / 2 pairs per column. Row layout: first
+// one run of in_c * k_w pairs per interleaved row pair (row_pairs), then
+// one run of row_taps / 2 pairs per remaining kernel row.
+struct DotRuns {
+  const int16_t* start = nullptr;
+  int runs = 0;
   int steps = 0;
   std::size_t run_elems = 0;
   std::size_t pixel_stride_bytes = 0;
+};
+struct DotShape {
+  DotRuns group[2];
 };
 
 // a[q][h] = the int32 sums of pixel q's column times channels 8h..8h+7 of
@@ -301,26 +307,27 @@ struct DotShape {
   "0]\n\t"                                 \
   "vpmaddwd %%ymm13, %%ymm14, %%ymm14\n\t" \
   "vpaddd %%ymm14, %[a" #q "1], %[a" #q "1]\n\t"
-WREN_AVX2_INLINE void dot6x16(const int16_t* col, const DotShape& shape, const int16_t* w,
-                              __m256i (&a)[kPixels][2]) {
+WREN_AVX2_INLINE void dot6x16(const DotShape& shape, const int16_t* w, __m256i (&a)[kPixels][2]) {
   __m256i a00 = _mm256_setzero_si256(), a01 = a00, a10 = a00, a11 = a00, a20 = a00, a21 = a00;
   __m256i a30 = a00, a31 = a00, a40 = a00, a41 = a00, a50 = a00, a51 = a00;
-  const std::size_t stride = shape.pixel_stride_bytes;
-  for (int r = 0; r < shape.runs; ++r) {
-    const int16_t* x = col + static_cast<std::size_t>(r) * shape.run_elems;
-    const int16_t* x3 =
-        reinterpret_cast<const int16_t*>(reinterpret_cast<const char*>(x) + 3 * stride);
-    for (int s = 0; s < shape.steps; ++s, x += 2, x3 += 2, w += 32) {
-      __asm__(
-          "vmovdqu (%[w]), %%ymm12\n\t"
-          "vmovdqu 32(%[w]), %%ymm13\n\t" WREN_PIXEL(0, "(%[x])") WREN_PIXEL(1, "(%[x],%[st],1)")
-              WREN_PIXEL(2, "(%[x],%[st],2)") WREN_PIXEL(3, "(%[x3])")
-                  WREN_PIXEL(4, "(%[x3],%[st],1)") WREN_PIXEL(5, "(%[x3],%[st],2)")
-          : [a00] "+x"(a00), [a01] "+x"(a01), [a10] "+x"(a10), [a11] "+x"(a11), [a20] "+x"(a20),
-            [a21] "+x"(a21), [a30] "+x"(a30), [a31] "+x"(a31), [a40] "+x"(a40), [a41] "+x"(a41),
-            [a50] "+x"(a50), [a51] "+x"(a51)
-          : [w] "r"(w), [x] "r"(x), [x3] "r"(x3), [st] "r"(stride)
-          : "xmm12", "xmm13", "xmm14", "xmm15", "memory");
+  for (const DotRuns& g : shape.group) {
+    const std::size_t stride = g.pixel_stride_bytes;
+    for (int r = 0; r < g.runs; ++r) {
+      const int16_t* x = g.start + static_cast<std::size_t>(r) * g.run_elems;
+      const int16_t* x3 =
+          reinterpret_cast<const int16_t*>(reinterpret_cast<const char*>(x) + 3 * stride);
+      for (int s = 0; s < g.steps; ++s, x += 2, x3 += 2, w += 32) {
+        __asm__(
+            "vmovdqu (%[w]), %%ymm12\n\t"
+            "vmovdqu 32(%[w]), %%ymm13\n\t" WREN_PIXEL(0, "(%[x])") WREN_PIXEL(1, "(%[x],%[st],1)")
+                WREN_PIXEL(2, "(%[x],%[st],2)") WREN_PIXEL(3, "(%[x3])")
+                    WREN_PIXEL(4, "(%[x3],%[st],1)") WREN_PIXEL(5, "(%[x3],%[st],2)")
+            : [a00] "+x"(a00), [a01] "+x"(a01), [a10] "+x"(a10), [a11] "+x"(a11), [a20] "+x"(a20),
+              [a21] "+x"(a21), [a30] "+x"(a30), [a31] "+x"(a31), [a40] "+x"(a40), [a41] "+x"(a41),
+              [a50] "+x"(a50), [a51] "+x"(a51)
+            : [w] "r"(w), [x] "r"(x), [x3] "r"(x3), [st] "r"(stride)
+            : "xmm12", "xmm13", "xmm14", "xmm15", "memory");
+      }
     }
   }
   a[0][0] = a00, a[0][1] = a01, a[1][0] = a10, a[1][1] = a11, a[2][0] = a20, a[2][1] = a21;
@@ -347,10 +354,10 @@ WREN_AVX2_INLINE void store_block(const __m256i (&a)[kPixels][2], int n_pix, con
 // (n_ch <= 16) of weight block w, stored from element `index0` on (pixel
 // q's channel o0 at index0 + q * out_c).
 template <DType Out, bool kAccIn>
-WREN_AVX2_INLINE void block(const int16_t* col, const DotShape& shape, const int16_t* w, int n_pix,
-                            int o0, int n_ch, std::size_t index0, const Epilogue& e) {
+WREN_AVX2_INLINE void block(const DotShape& shape, const int16_t* w, int n_pix, int o0, int n_ch,
+                            std::size_t index0, const Epilogue& e) {
   __m256i a[kPixels][2];
-  dot6x16(col, shape, w, a);
+  dot6x16(shape, w, a);
   const __m256i m0 = lane_mask(n_ch, 0), m1 = lane_mask(n_ch, 1);
   const auto out_c = static_cast<std::size_t>(e.out_c);
   if constexpr (kAccIn) {
@@ -485,7 +492,8 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
   // overrun or an earlier call's data), its weights are 0.
   const int first = pixels.begin, last = pixels.end;
   const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
-  const DotShape shape{1, pk.k4 / 2, 0, col_elems * sizeof(int16_t)};
+  DotShape shape{};
+  shape.group[0] = DotRuns{nullptr, 1, pk.k4 / 2, 0, col_elems * sizeof(int16_t)};
   int which = 0;
   unfold_block(p, in, in_end, copies, first, std::min(kPixels, last - first), col_elems, cols[0]);
   for (int pix = first; pix < last; pix += kPixels, which ^= 1) {
@@ -494,9 +502,10 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
       unfold_block(p, in, in_end, copies, pix + kPixels, std::min(kPixels, last - pix - kPixels),
                    col_elems, cols[which ^ 1]);
     const std::size_t index0 = static_cast<std::size_t>(pix) * p.out_c;
+    shape.group[0].start = cols[which];
     for (int o0 = 0; o0 < p.out_c; o0 += kLanes) {
-      block<Out, kAccIn>(cols[which], shape, pk.weights16.data() + (o0 / kLanes) * block_stride,
-                         n_pix, o0, std::min(kLanes, p.out_c - o0), index0 + o0, e);
+      block<Out, kAccIn>(shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
+                         std::min(kLanes, p.out_c - o0), index0 + o0, e);
     }
   }
 }
@@ -522,6 +531,20 @@ WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* i
   }
 }
 
+// dst[2x] = a[x], dst[2x + 1] = b[x] for x < n (n a multiple of 16): the
+// taps of two kernel rows side by side, so one int16 pair holds a tap of each.
+WREN_AVX2_INLINE void interleave_rows(const int16_t* a, const int16_t* b, std::size_t n,
+                                      int16_t* dst) {
+  for (std::size_t x = 0; x < n; x += 16, dst += 32) {
+    const __m256i va = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + x));
+    const __m256i vb = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + x));
+    const __m256i lo = _mm256_unpacklo_epi16(va, vb), hi = _mm256_unpackhi_epi16(va, vb);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_permute2x128_si256(lo, hi, 0x20));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + 16),
+                        _mm256_permute2x128_si256(lo, hi, 0x31));
+  }
+}
+
 template <class T, DType Out, bool kAccIn>
 WREN_AVX2 void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
                         Range pixels) {
@@ -531,21 +554,35 @@ WREN_AVX2 void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv
   std::byte* scratch = ctx.scratch.data();
   auto* rows = reinterpret_cast<int16_t*>(scratch);
   const std::size_t row_elems = unfolded_row_elems(pk);
+  int16_t* pairs = rows + static_cast<std::size_t>(p.k_h) * row_elems + kTail;
   const Epilogue e =
       make_epilogue<Out>(pk, d, reinterpret_cast<RequantGroup*>(scratch + rows_bytes(pk)));
   const auto pixel_elems = static_cast<std::size_t>(p.stride_w) * p.in_c;
-  const DotShape shape{p.k_h, pk.row_taps / 2, row_elems, pixel_elems * sizeof(int16_t)};
-  const std::size_t block_stride = static_cast<std::size_t>(p.k_h) * pk.row_taps * kLanes;
+  const int paired = 2 * pk.row_pairs;
+  DotShape shape{};
+  shape.group[0] = DotRuns{pairs, pk.row_pairs, p.k_w * p.in_c, 2 * row_elems,
+                           2 * pixel_elems * sizeof(int16_t)};
+  shape.group[1] = DotRuns{rows + paired * row_elems, p.k_h - paired, pk.row_taps / 2, row_elems,
+                           pixel_elems * sizeof(int16_t)};
+  const std::size_t block_stride = (static_cast<std::size_t>(pk.row_pairs) * p.k_w * p.in_c * 2 +
+                                    static_cast<std::size_t>(p.k_h - paired) * pk.row_taps) *
+                                   kLanes;
   for (int pix = pixels.begin; pix < pixels.end;) {
     const int oy = pix / p.out_w;
     const int row_end = std::min(pixels.end, (oy + 1) * p.out_w);
     unfold_rows(p, in, in_end, pk.in_copies, oy, row_elems, rows);
+    for (int j = 0; j < pk.row_pairs; ++j) {
+      interleave_rows(rows + 2 * j * row_elems, rows + (2 * j + 1) * row_elems, row_elems,
+                      pairs + 2 * j * row_elems);
+    }
     for (int n_pix = 0; pix < row_end; pix += n_pix) {
       n_pix = std::min(kPixels, row_end - pix);
-      const int16_t* x = rows + static_cast<std::size_t>(pix - oy * p.out_w) * pixel_elems;
+      const std::size_t first = static_cast<std::size_t>(pix - oy * p.out_w) * pixel_elems;
+      shape.group[0].start = pairs + 2 * first;
+      shape.group[1].start = rows + paired * row_elems + first;
       const std::size_t index0 = static_cast<std::size_t>(pix) * p.out_c;
       for (int o0 = 0; o0 < p.out_c; o0 += kLanes) {
-        block<Out, kAccIn>(x, shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
+        block<Out, kAccIn>(shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
                            std::min(kLanes, p.out_c - o0), index0 + o0, e);
       }
     }

@@ -58,10 +58,16 @@ struct PackedConv2d {
   std::vector<int32_t> weight_sums;
   std::vector<int32_t> offset_correction;
   // Isa::avx2 only: [oc_pad / 16][taps / 2][16][2] with taps = k4 (column
-  // layout), or k_h * row_taps (row layout: each kernel row's in_c * k_w
-  // taps padded with zero weights to row_taps, even).
+  // layout), or 2 * row_pairs * in_c * k_w + (k_h - 2 * row_pairs) * row_taps
+  // (row layout: each unpaired kernel row's in_c * k_w taps padded with zero
+  // weights to row_taps, even).
   std::vector<int16_t> weights16;
   int row_taps = 0;  // Isa::avx2: > 0 for the row layout (short kernel rows)
+  // Isa::avx2 row layout with an odd in_c * k_w (a 5x5 one-channel first
+  // layer): kernel rows 2j and 2j + 1 (j < row_pairs = k_h / 2) pair tap t of
+  // one with tap t of the other (no zero tap per row: 13 steps instead of 15
+  // for 5x5), packed first; the rest as above.
+  int row_pairs = 0;
   // Isa::avx2: input channels summed into one before the products. When
   // every weight repeats over groups of in_copies consecutive input
   // channels (the consumers of an add's out_copies), w * x_0 + ... + w *
