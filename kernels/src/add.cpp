@@ -138,39 +138,56 @@ __attribute__((target("avx2"))) inline __m256i stage_avx2(__m256i x, __m256i mul
   return _mm256_sra_epi32(_mm256_add_epi32(_mm256_mullo_epi32(x, mul), add), shift);
 }
 
+// The formula's s before the clamp, in int32, 8 elements at a time (the
+// stages of Stage32 as vectors).
+struct Sum8 {
+  __m256i m1, a1, m2, a2, mo, ao;
+  __m128i c1, c2, co, cs;
+
+  __attribute__((target("avx2"))) explicit Sum8(const AddParams& p) {
+    const Stage32 s1(p.in1), s2(p.in2), so(p.out);
+    m1 = _mm256_set1_epi32(static_cast<int32_t>(s1.mul));
+    a1 = _mm256_set1_epi32(static_cast<int32_t>(s1.add));
+    c1 = _mm_cvtsi32_si128(s1.shift);
+    m2 = _mm256_set1_epi32(static_cast<int32_t>(s2.mul));
+    a2 = _mm256_set1_epi32(static_cast<int32_t>(s2.add));
+    c2 = _mm_cvtsi32_si128(s2.shift);
+    mo = _mm256_set1_epi32(static_cast<int32_t>(so.mul));
+    ao = _mm256_set1_epi32(static_cast<int32_t>(so.add));
+    co = _mm_cvtsi32_si128(so.shift);
+    cs = _mm_cvtsi32_si128(std::min(p.sum_shift, 31));
+  }
+
+  template <class T1, class T2>
+  __attribute__((target("avx2"))) __m256i operator()(const T1* in1, const T2* in2) const {
+    const __m256i r1 = stage_avx2(load8_epi32(in1), m1, a1, c1);
+    const __m256i r2 = stage_avx2(load8_epi32(in2), m2, a2, c2);
+    return stage_avx2(_mm256_sra_epi32(_mm256_add_epi32(r1, r2), cs), mo, ao, co);
+  }
+};
+
+// 16 int32 as bytes of TO, saturating (exact for values in its range).
+template <class TO>
+__attribute__((target("avx2"))) inline __m128i pack16(__m256i y0, __m256i y1) {
+  const __m256i w = _mm256_permute4x64_epi64(_mm256_packs_epi32(y0, y1), 0xD8);
+  const __m128i l = _mm256_castsi256_si128(w), u = _mm256_extracti128_si256(w, 1);
+  return std::is_signed_v<TO> ? _mm_packs_epi16(l, u) : _mm_packus_epi16(l, u);
+}
+
 // int32 path, 16 elements per step; the tail as add_elements_int32.
 template <class T1, class T2, class TO>
 __attribute__((target("avx2"))) void add_elements_avx2(const AddParams& p, const T1* in1,
                                                        const T2* in2, TO* out, std::size_t begin,
                                                        std::size_t end) {
   const OutBounds<TO> b(p);
-  const Stage32 s1(p.in1), s2(p.in2), so(p.out);
-  const __m256i m1 = _mm256_set1_epi32(static_cast<int32_t>(s1.mul));
-  const __m256i a1 = _mm256_set1_epi32(static_cast<int32_t>(s1.add));
-  const __m128i c1 = _mm_cvtsi32_si128(s1.shift);
-  const __m256i m2 = _mm256_set1_epi32(static_cast<int32_t>(s2.mul));
-  const __m256i a2 = _mm256_set1_epi32(static_cast<int32_t>(s2.add));
-  const __m128i c2 = _mm_cvtsi32_si128(s2.shift);
-  const __m256i mo = _mm256_set1_epi32(static_cast<int32_t>(so.mul));
-  const __m256i ao = _mm256_set1_epi32(static_cast<int32_t>(so.add));
-  const __m128i co = _mm_cvtsi32_si128(so.shift);
-  const __m128i cs = _mm_cvtsi32_si128(std::min(p.sum_shift, 31));
+  const Sum8 sum(p);
   const __m256i lo = _mm256_set1_epi32(b.lo), hi = _mm256_set1_epi32(b.hi);
   std::size_t i = begin;
   for (; i + 16 <= end; i += 16) {
     __m256i y[2];
-    for (int h = 0; h < 2; ++h) {
-      const __m256i r1 = stage_avx2(load8_epi32(in1 + i + 8 * h), m1, a1, c1);
-      const __m256i r2 = stage_avx2(load8_epi32(in2 + i + 8 * h), m2, a2, c2);
-      const __m256i sum = _mm256_sra_epi32(_mm256_add_epi32(r1, r2), cs);
-      const __m256i s = stage_avx2(sum, mo, ao, co);
-      y[h] = _mm256_min_epi32(_mm256_max_epi32(s, lo), hi);
-    }
-    // Values lie in the type's range: the saturating packs are exact.
-    const __m256i w = _mm256_permute4x64_epi64(_mm256_packs_epi32(y[0], y[1]), 0xD8);
-    const __m128i l = _mm256_castsi256_si128(w), u = _mm256_extracti128_si256(w, 1);
-    const __m128i bytes = std::is_signed_v<TO> ? _mm_packs_epi16(l, u) : _mm_packus_epi16(l, u);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), bytes);
+    for (int h = 0; h < 2; ++h)
+      y[h] = _mm256_min_epi32(_mm256_max_epi32(sum(in1 + i + 8 * h, in2 + i + 8 * h), lo), hi);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), pack16<TO>(y[0], y[1]));
   }
   add_elements_int32(p, in1, in2, out, i, end);
 }
@@ -185,27 +202,13 @@ __attribute__((target("avx2"))) void add_copies_avx2(const AddParams& p, const T
                                                      const T2* in2, TO* out, std::size_t begin,
                                                      std::size_t end) {
   const Stage32 s1(p.in1), s2(p.in2), so(p.out);
-  const __m256i m1 = _mm256_set1_epi32(static_cast<int32_t>(s1.mul));
-  const __m256i a1 = _mm256_set1_epi32(static_cast<int32_t>(s1.add));
-  const __m128i c1 = _mm_cvtsi32_si128(s1.shift);
-  const __m256i m2 = _mm256_set1_epi32(static_cast<int32_t>(s2.mul));
-  const __m256i a2 = _mm256_set1_epi32(static_cast<int32_t>(s2.add));
-  const __m128i c2 = _mm_cvtsi32_si128(s2.shift);
-  const __m256i mo = _mm256_set1_epi32(static_cast<int32_t>(so.mul));
-  const __m256i ao = _mm256_set1_epi32(static_cast<int32_t>(so.add));
-  const __m128i co = _mm_cvtsi32_si128(so.shift);
-  const __m128i cs = _mm_cvtsi32_si128(std::min(p.sum_shift, 31));
+  const Sum8 sum(p);
   const __m256i lo = _mm256_set1_epi32(p.lo), hi = _mm256_set1_epi32(p.hi);
   const int k = p.out_copies;
   const auto uk = static_cast<std::size_t>(k);
   std::size_t i = begin;
   for (; i + 16 <= end; i += 16) {
-    __m256i v[2];
-    for (int h = 0; h < 2; ++h) {
-      const __m256i r1 = stage_avx2(load8_epi32(in1 + i + 8 * h), m1, a1, c1);
-      const __m256i r2 = stage_avx2(load8_epi32(in2 + i + 8 * h), m2, a2, c2);
-      v[h] = stage_avx2(_mm256_sra_epi32(_mm256_add_epi32(r1, r2), cs), mo, ao, co);
-    }
+    __m256i v[2] = {sum(in1 + i, in2 + i), sum(in1 + i + 8, in2 + i + 8)};
     alignas(16) uint8_t copy[kMaxAddCopies][16];
     __m128i bytes[kMaxAddCopies];
     for (int j = 0; j < k; ++j) {
@@ -214,9 +217,7 @@ __attribute__((target("avx2"))) void add_copies_avx2(const AddParams& p, const T
         y[h] = _mm256_min_epi32(_mm256_max_epi32(v[h], lo), hi);
         v[h] = _mm256_sub_epi32(v[h], y[h]);
       }
-      const __m256i w = _mm256_permute4x64_epi64(_mm256_packs_epi32(y[0], y[1]), 0xD8);
-      const __m128i l = _mm256_castsi256_si128(w), u = _mm256_extracti128_si256(w, 1);
-      bytes[j] = std::is_signed_v<TO> ? _mm_packs_epi16(l, u) : _mm_packus_epi16(l, u);
+      bytes[j] = pack16<TO>(y[0], y[1]);
     }
     TO* dst = out + i * uk;
     if (k == 2) {

@@ -104,6 +104,23 @@ TEST(AddCopies, CopiesSumToTheClampedValue) {
   }
 }
 
+// add_howo's outputs for every ISA and core count 1..8 against add_ref.
+void expect_howo_matches_ref(const AddParams& p, const std::vector<uint8_t>& a,
+                             const std::vector<uint8_t>& b, const std::string& text) {
+  const std::size_t n_out = static_cast<std::size_t>(p.pixels) * p.out_channels();
+  std::vector<uint8_t> expected(n_out);
+  add_ref(p, a.data(), b.data(), expected.data());
+  for (Isa isa : testing::supported_isas()) {
+    for (int cores = 1; cores <= 8; ++cores) {
+      std::vector<uint8_t> out(n_out, 0x5A);
+      testing::run_cores(
+          testing::kAllHostThreads[cores % 3], cores, 0,
+          [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); }, isa);
+      ASSERT_EQ(out, expected) << text << " cores " << cores << " " << isa_name(isa);
+    }
+  }
+}
+
 TEST(AddCopies, HowoMatchesReference) {
   constexpr unsigned kSeed = 4242;
   std::mt19937 rng(kSeed);
@@ -130,15 +147,7 @@ TEST(AddCopies, HowoMatchesReference) {
     const auto a = testing::random_bytes(rng, n), b = testing::random_bytes(rng, n);
     std::vector<uint8_t> expected(n_out);
     add_ref(p, a.data(), b.data(), expected.data());
-    for (Isa isa : testing::supported_isas()) {
-      for (int cores = 1; cores <= 8; ++cores) {
-        std::vector<uint8_t> out(n_out, 0x5A);
-        testing::run_cores(
-            testing::kAllHostThreads[0], cores, 0,
-            [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); }, isa);
-        ASSERT_EQ(out, expected) << text << " cores " << cores << " " << isa_name(isa);
-      }
-    }
+    expect_howo_matches_ref(p, a, b, text);
     // One core of a team writes its own pixels' copies only.
     const int cores = uniform(rng, 2, 8), core = uniform(rng, 0, cores - 1);
     std::vector<uint8_t> out(n_out, 0x5A);
@@ -148,23 +157,6 @@ TEST(AddCopies, HowoMatchesReference) {
       const int pixel = static_cast<int>(e / (static_cast<std::size_t>(p.c) * p.out_copies));
       const bool mine = pixel >= px.begin && pixel < px.end;
       ASSERT_EQ(out[e], mine ? expected[e] : 0x5A) << text << " core " << core << " element " << e;
-    }
-  }
-}
-
-// add_howo's outputs for every ISA and core count 1..8 against add_ref.
-void expect_howo_matches_ref(const AddParams& p, const std::vector<uint8_t>& a,
-                             const std::vector<uint8_t>& b, const std::string& text) {
-  const std::size_t n_out = static_cast<std::size_t>(p.pixels) * p.out_channels();
-  std::vector<uint8_t> expected(n_out);
-  add_ref(p, a.data(), b.data(), expected.data());
-  for (Isa isa : testing::supported_isas()) {
-    for (int cores = 1; cores <= 8; ++cores) {
-      std::vector<uint8_t> out(n_out, 0x5A);
-      testing::run_cores(
-          testing::kAllHostThreads[cores % 3], cores, 0,
-          [&](const KernelCtx& ctx) { add_howo(ctx, p, a.data(), b.data(), out.data()); }, isa);
-      ASSERT_EQ(out, expected) << text << " cores " << cores << " " << isa_name(isa);
     }
   }
 }
