@@ -85,7 +85,7 @@ std::size_t table_bytes(const PackedConv2d& pk) {
 // from ((out_w - 1 + kPixels - 1) * stride_w) * in_c; the fill writes
 // pad_left + in_w columns. Rounded to 16 for the vector stores.
 std::size_t unfolded_row_elems(const PackedConv2d& pk) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
   const auto c = static_cast<std::size_t>(p.in_c);
   const std::size_t read =
       static_cast<std::size_t>(p.out_w - 1 + kPixels - 1) * p.stride_w * c + pk.row_taps;
@@ -93,10 +93,11 @@ std::size_t unfolded_row_elems(const PackedConv2d& pk) {
   return (std::max(read, filled) + 15) / 16 * 16;
 }
 
-// k_h unfolded rows and room for the last one's vector overrun (kTail).
+// k_h unfolded rows and room for the last one's vector overrun (kTail),
+// then row_pairs interleaved pairs of them (twice as long).
 std::size_t rows_bytes(const PackedConv2d& pk) {
   const std::size_t elems =
-      static_cast<std::size_t>(pk.params.k_h) * unfolded_row_elems(pk) + kTail;
+      static_cast<std::size_t>(pk.params.k_h + 2 * pk.row_pairs) * unfolded_row_elems(pk) + kTail;
   return (elems * sizeof(int16_t) + 63) / 64 * 64;
 }
 
@@ -117,22 +118,51 @@ WREN_AVX2_INLINE void zero16(int16_t* dst, std::size_t n) {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), _mm256_setzero_si256());
 }
 
-// dst[i] = src[i] for i < n (same overrun as zero16); 16-byte reads only
-// where they stay inside the input.
+// The sums of 16 adjacent pairs, in order: vpmaddubsw with 1s (unsigned
+// by signed bytes; |pair sum| <= 510, no saturation).
 template <class T>
-WREN_AVX2_INLINE void widen_run(const T* src, std::size_t n, int16_t* dst, const T* in_end) {
+WREN_AVX2_INLINE __m256i pair_sums16(const T* p) {
+  const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  const __m256i ones = _mm256_set1_epi8(1);
+  if constexpr (std::is_signed_v<T>) {
+    return _mm256_maddubs_epi16(ones, v);
+  } else {
+    return _mm256_maddubs_epi16(v, ones);
+  }
+}
+
+// dst[i] = src[i * copies] + ... + src[i * copies + copies - 1] for i < n
+// (same overrun as zero16); vector reads only where they stay inside the
+// input.
+template <class T>
+WREN_AVX2_INLINE void widen_run(const T* src, std::size_t n, int16_t* dst, const T* in_end,
+                                int copies) {
   const auto readable = static_cast<std::size_t>(in_end - src);
   std::size_t i = 0;
-  for (; i < n && i + 16 <= readable; i += 16)
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), widen16(src + i));
-  for (; i < n; ++i) dst[i] = src[i];
+  if (copies == 1) {
+    for (; i < n && i + 16 <= readable; i += 16)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), widen16(src + i));
+    for (; i < n; ++i) dst[i] = src[i];
+    return;
+  }
+  if (copies == 2) {
+    for (; i < n && 2 * i + 32 <= readable; i += 16)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), pair_sums16(src + 2 * i));
+  }
+  const auto k = static_cast<std::size_t>(copies);
+  for (; i < n; ++i) {
+    int sum = 0;
+    for (std::size_t j = 0; j < k; ++j) sum += src[i * k + j];
+    dst[i] = static_cast<int16_t>(sum);
+  }
 }
 
 // Unfolds output pixel (oy, ox) into k int16 (padding 0); the k..k4 tail
-// holds anything finite (its weights are 0).
+// holds anything finite (its weights are 0). `p` is the logical convolution:
+// the input has p.in_c * copies channels.
 template <class T>
-WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* in_end, int oy,
-                                   int ox, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                   int oy, int ox, int16_t* dst) {
   const std::size_t run = static_cast<std::size_t>(p.in_c);
   const std::size_t row = run * static_cast<std::size_t>(p.k_w);
   const int ix0 = ox * p.stride_w - p.pad_left;
@@ -148,19 +178,19 @@ WREN_AVX2_INLINE void unfold_pixel(const Conv2dParams& p, const T* in, const T* 
       continue;
     }
     if (lead > 0) zero16(dst, lead);
-    const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix0 + kx_begin) * run;
-    widen_run(src, body, dst + lead, in_end);
+    const T* src = in + (static_cast<std::size_t>(iy) * p.in_w + ix0 + kx_begin) * run * copies;
+    widen_run(src, body, dst + lead, in_end, copies);
     if (lead + body < row) zero16(dst + lead + body, row - lead - body);
   }
 }
 
 // Pixels pix .. pix + n - 1 (row-major over the output map) into columns.
 template <class T>
-WREN_AVX2_INLINE void unfold_block(const Conv2dParams& p, const T* in, const T* in_end, int pix,
-                                   int n, std::size_t col_elems, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_block(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                   int pix, int n, std::size_t col_elems, int16_t* dst) {
   int oy = pix / p.out_w, ox = pix % p.out_w;
   for (int q = 0; q < n; ++q, dst += col_elems) {
-    unfold_pixel(p, in, in_end, oy, ox, dst);
+    unfold_pixel(p, in, in_end, copies, oy, ox, dst);
     if (++ox == p.out_w) ox = 0, ++oy;
   }
 }
@@ -247,15 +277,20 @@ WREN_AVX2_INLINE void store_pair(__m256i a0, __m256i a1, __m256i b0, __m256i b1,
   if (has_b) std::memcpy(out + ib, tmp[1], static_cast<std::size_t>(n_ch));
 }
 
-// Where a block's int16 pairs lie: `runs` runs of `steps` pairs, run r at
-// r * run_elems from the block's start, pixel q's q * pixel_stride_bytes
-// further. Columns: one run of k4 / 2 pairs per column. Row layout: one run
-// of row_taps / 2 pairs per kernel row, in the unfolded input rows.
-struct DotShape {
-  int runs = 1;
+// Where a block's int16 pairs lie: per group, `runs` runs of `steps`
+// pairs, run r at start + r * run_elems, pixel q's q * pixel_stride_bytes
+// further. Columns: one run of k4 / 2 pairs per column. Row layout: first
+// one run of in_c * k_w pairs per interleaved row pair (row_pairs), then
+// one run of row_taps / 2 pairs per remaining kernel row.
+struct DotRuns {
+  const int16_t* start = nullptr;
+  int runs = 0;
   int steps = 0;
   std::size_t run_elems = 0;
   std::size_t pixel_stride_bytes = 0;
+};
+struct DotShape {
+  DotRuns group[2];
 };
 
 // a[q][h] = the int32 sums of pixel q's column times channels 8h..8h+7 of
@@ -272,26 +307,27 @@ struct DotShape {
   "0]\n\t"                                 \
   "vpmaddwd %%ymm13, %%ymm14, %%ymm14\n\t" \
   "vpaddd %%ymm14, %[a" #q "1], %[a" #q "1]\n\t"
-WREN_AVX2_INLINE void dot6x16(const int16_t* col, const DotShape& shape, const int16_t* w,
-                              __m256i (&a)[kPixels][2]) {
+WREN_AVX2_INLINE void dot6x16(const DotShape& shape, const int16_t* w, __m256i (&a)[kPixels][2]) {
   __m256i a00 = _mm256_setzero_si256(), a01 = a00, a10 = a00, a11 = a00, a20 = a00, a21 = a00;
   __m256i a30 = a00, a31 = a00, a40 = a00, a41 = a00, a50 = a00, a51 = a00;
-  const std::size_t stride = shape.pixel_stride_bytes;
-  for (int r = 0; r < shape.runs; ++r) {
-    const int16_t* x = col + static_cast<std::size_t>(r) * shape.run_elems;
-    const int16_t* x3 =
-        reinterpret_cast<const int16_t*>(reinterpret_cast<const char*>(x) + 3 * stride);
-    for (int s = 0; s < shape.steps; ++s, x += 2, x3 += 2, w += 32) {
-      __asm__(
-          "vmovdqu (%[w]), %%ymm12\n\t"
-          "vmovdqu 32(%[w]), %%ymm13\n\t" WREN_PIXEL(0, "(%[x])") WREN_PIXEL(1, "(%[x],%[st],1)")
-              WREN_PIXEL(2, "(%[x],%[st],2)") WREN_PIXEL(3, "(%[x3])")
-                  WREN_PIXEL(4, "(%[x3],%[st],1)") WREN_PIXEL(5, "(%[x3],%[st],2)")
-          : [a00] "+x"(a00), [a01] "+x"(a01), [a10] "+x"(a10), [a11] "+x"(a11), [a20] "+x"(a20),
-            [a21] "+x"(a21), [a30] "+x"(a30), [a31] "+x"(a31), [a40] "+x"(a40), [a41] "+x"(a41),
-            [a50] "+x"(a50), [a51] "+x"(a51)
-          : [w] "r"(w), [x] "r"(x), [x3] "r"(x3), [st] "r"(stride)
-          : "xmm12", "xmm13", "xmm14", "xmm15", "memory");
+  for (const DotRuns& g : shape.group) {
+    const std::size_t stride = g.pixel_stride_bytes;
+    for (int r = 0; r < g.runs; ++r) {
+      const int16_t* x = g.start + static_cast<std::size_t>(r) * g.run_elems;
+      const int16_t* x3 =
+          reinterpret_cast<const int16_t*>(reinterpret_cast<const char*>(x) + 3 * stride);
+      for (int s = 0; s < g.steps; ++s, x += 2, x3 += 2, w += 32) {
+        __asm__(
+            "vmovdqu (%[w]), %%ymm12\n\t"
+            "vmovdqu 32(%[w]), %%ymm13\n\t" WREN_PIXEL(0, "(%[x])") WREN_PIXEL(1, "(%[x],%[st],1)")
+                WREN_PIXEL(2, "(%[x],%[st],2)") WREN_PIXEL(3, "(%[x3])")
+                    WREN_PIXEL(4, "(%[x3],%[st],1)") WREN_PIXEL(5, "(%[x3],%[st],2)")
+            : [a00] "+x"(a00), [a01] "+x"(a01), [a10] "+x"(a10), [a11] "+x"(a11), [a20] "+x"(a20),
+              [a21] "+x"(a21), [a30] "+x"(a30), [a31] "+x"(a31), [a40] "+x"(a40), [a41] "+x"(a41),
+              [a50] "+x"(a50), [a51] "+x"(a51)
+            : [w] "r"(w), [x] "r"(x), [x3] "r"(x3), [st] "r"(stride)
+            : "xmm12", "xmm13", "xmm14", "xmm15", "memory");
+      }
     }
   }
   a[0][0] = a00, a[0][1] = a01, a[1][0] = a10, a[1][1] = a11, a[2][0] = a20, a[2][1] = a21;
@@ -318,10 +354,10 @@ WREN_AVX2_INLINE void store_block(const __m256i (&a)[kPixels][2], int n_pix, con
 // (n_ch <= 16) of weight block w, stored from element `index0` on (pixel
 // q's channel o0 at index0 + q * out_c).
 template <DType Out, bool kAccIn>
-WREN_AVX2_INLINE void block(const int16_t* col, const DotShape& shape, const int16_t* w, int n_pix,
-                            int o0, int n_ch, std::size_t index0, const Epilogue& e) {
+WREN_AVX2_INLINE void block(const DotShape& shape, const int16_t* w, int n_pix, int o0, int n_ch,
+                            std::size_t index0, const Epilogue& e) {
   __m256i a[kPixels][2];
-  dot6x16(col, shape, w, a);
+  dot6x16(shape, w, a);
   const __m256i m0 = lane_mask(n_ch, 0), m1 = lane_mask(n_ch, 1);
   const auto out_c = static_cast<std::size_t>(e.out_c);
   if constexpr (kAccIn) {
@@ -442,9 +478,10 @@ WREN_AVX2_INLINE Epilogue make_epilogue(const PackedConv2d& pk, const Conv2dData
 template <class T, DType Out, bool kAccIn>
 WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
                            Range pixels) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
+  const int copies = pk.in_copies;
   const T* in = static_cast<const T*>(d.in);
-  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c;
+  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * pk.params.in_c;
   std::byte* scratch = ctx.scratch.data();
   int16_t* cols[2] = {reinterpret_cast<int16_t*>(scratch),
                       reinterpret_cast<int16_t*>(scratch + block_bytes(pk))};
@@ -455,18 +492,20 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
   // overrun or an earlier call's data), its weights are 0.
   const int first = pixels.begin, last = pixels.end;
   const std::size_t block_stride = static_cast<std::size_t>(pk.k4) * kLanes;
-  const DotShape shape{1, pk.k4 / 2, 0, col_elems * sizeof(int16_t)};
+  DotShape shape{};
+  shape.group[0] = DotRuns{nullptr, 1, pk.k4 / 2, 0, col_elems * sizeof(int16_t)};
   int which = 0;
-  unfold_block(p, in, in_end, first, std::min(kPixels, last - first), col_elems, cols[0]);
+  unfold_block(p, in, in_end, copies, first, std::min(kPixels, last - first), col_elems, cols[0]);
   for (int pix = first; pix < last; pix += kPixels, which ^= 1) {
     const int n_pix = std::min(kPixels, last - pix);
     if (pix + kPixels < last)
-      unfold_block(p, in, in_end, pix + kPixels, std::min(kPixels, last - pix - kPixels), col_elems,
-                   cols[which ^ 1]);
+      unfold_block(p, in, in_end, copies, pix + kPixels, std::min(kPixels, last - pix - kPixels),
+                   col_elems, cols[which ^ 1]);
     const std::size_t index0 = static_cast<std::size_t>(pix) * p.out_c;
+    shape.group[0].start = cols[which];
     for (int o0 = 0; o0 < p.out_c; o0 += kLanes) {
-      block<Out, kAccIn>(cols[which], shape, pk.weights16.data() + (o0 / kLanes) * block_stride,
-                         n_pix, o0, std::min(kLanes, p.out_c - o0), index0 + o0, e);
+      block<Out, kAccIn>(shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
+                         std::min(kLanes, p.out_c - o0), index0 + o0, e);
     }
   }
 }
@@ -476,8 +515,8 @@ WREN_AVX2 void run_columns(const KernelCtx& ctx, const PackedConv2d& pk, const C
 // element ox * stride_w * in_c of unfolded row ky, so the products read the
 // rows in place (no column per pixel). Blocks stay inside an output row.
 template <class T>
-WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* in_end, int oy,
-                                  std::size_t row_elems, int16_t* dst) {
+WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* in_end, int copies,
+                                  int oy, std::size_t row_elems, int16_t* dst) {
   const std::size_t lead = static_cast<std::size_t>(p.pad_left) * p.in_c;
   const std::size_t body = static_cast<std::size_t>(p.in_w) * p.in_c;
   for (int ky = 0; ky < p.k_h; ++ky, dst += row_elems) {
@@ -487,35 +526,63 @@ WREN_AVX2_INLINE void unfold_rows(const Conv2dParams& p, const T* in, const T* i
       continue;
     }
     if (lead > 0) zero16(dst, lead);
-    widen_run(in + static_cast<std::size_t>(iy) * body, body, dst + lead, in_end);
+    widen_run(in + static_cast<std::size_t>(iy) * body * copies, body, dst + lead, in_end, copies);
     if (lead + body < row_elems) zero16(dst + lead + body, row_elems - lead - body);
+  }
+}
+
+// dst[2x] = a[x], dst[2x + 1] = b[x] for x < n (n a multiple of 16): the
+// taps of two kernel rows side by side, so one int16 pair holds a tap of each.
+WREN_AVX2_INLINE void interleave_rows(const int16_t* a, const int16_t* b, std::size_t n,
+                                      int16_t* dst) {
+  for (std::size_t x = 0; x < n; x += 16, dst += 32) {
+    const __m256i va = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + x));
+    const __m256i vb = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + x));
+    const __m256i lo = _mm256_unpacklo_epi16(va, vb), hi = _mm256_unpackhi_epi16(va, vb);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), _mm256_permute2x128_si256(lo, hi, 0x20));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + 16),
+                        _mm256_permute2x128_si256(lo, hi, 0x31));
   }
 }
 
 template <class T, DType Out, bool kAccIn>
 WREN_AVX2 void run_rows(const KernelCtx& ctx, const PackedConv2d& pk, const Conv2dData& d,
                         Range pixels) {
-  const Conv2dParams& p = pk.params;
+  const Conv2dParams p = logical_params(pk);
   const T* in = static_cast<const T*>(d.in);
-  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * p.in_c;
+  const T* in_end = in + static_cast<std::size_t>(p.in_h) * p.in_w * pk.params.in_c;
   std::byte* scratch = ctx.scratch.data();
   auto* rows = reinterpret_cast<int16_t*>(scratch);
   const std::size_t row_elems = unfolded_row_elems(pk);
+  int16_t* pairs = rows + static_cast<std::size_t>(p.k_h) * row_elems + kTail;
   const Epilogue e =
       make_epilogue<Out>(pk, d, reinterpret_cast<RequantGroup*>(scratch + rows_bytes(pk)));
   const auto pixel_elems = static_cast<std::size_t>(p.stride_w) * p.in_c;
-  const DotShape shape{p.k_h, pk.row_taps / 2, row_elems, pixel_elems * sizeof(int16_t)};
-  const std::size_t block_stride = static_cast<std::size_t>(p.k_h) * pk.row_taps * kLanes;
+  const int paired = 2 * pk.row_pairs;
+  DotShape shape{};
+  shape.group[0] = DotRuns{pairs, pk.row_pairs, p.k_w * p.in_c, 2 * row_elems,
+                           2 * pixel_elems * sizeof(int16_t)};
+  shape.group[1] = DotRuns{rows + paired * row_elems, p.k_h - paired, pk.row_taps / 2, row_elems,
+                           pixel_elems * sizeof(int16_t)};
+  const std::size_t block_stride = (static_cast<std::size_t>(pk.row_pairs) * p.k_w * p.in_c * 2 +
+                                    static_cast<std::size_t>(p.k_h - paired) * pk.row_taps) *
+                                   kLanes;
   for (int pix = pixels.begin; pix < pixels.end;) {
     const int oy = pix / p.out_w;
     const int row_end = std::min(pixels.end, (oy + 1) * p.out_w);
-    unfold_rows(p, in, in_end, oy, row_elems, rows);
+    unfold_rows(p, in, in_end, pk.in_copies, oy, row_elems, rows);
+    for (int j = 0; j < pk.row_pairs; ++j) {
+      interleave_rows(rows + 2 * j * row_elems, rows + (2 * j + 1) * row_elems, row_elems,
+                      pairs + 2 * j * row_elems);
+    }
     for (int n_pix = 0; pix < row_end; pix += n_pix) {
       n_pix = std::min(kPixels, row_end - pix);
-      const int16_t* x = rows + static_cast<std::size_t>(pix - oy * p.out_w) * pixel_elems;
+      const std::size_t first = static_cast<std::size_t>(pix - oy * p.out_w) * pixel_elems;
+      shape.group[0].start = pairs + 2 * first;
+      shape.group[1].start = rows + paired * row_elems + first;
       const std::size_t index0 = static_cast<std::size_t>(pix) * p.out_c;
       for (int o0 = 0; o0 < p.out_c; o0 += kLanes) {
-        block<Out, kAccIn>(x, shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
+        block<Out, kAccIn>(shape, pk.weights16.data() + (o0 / kLanes) * block_stride, n_pix, o0,
                            std::min(kLanes, p.out_c - o0), index0 + o0, e);
       }
     }
@@ -560,12 +627,37 @@ Range split_pixels(const PackedConv2d& packed, int core, int cores) {
   const int per_row = packed.row_taps > 0 ? (p.out_w + kPixels - 1) / kPixels : 0;
   const int pixels = p.out_h * p.out_w;
   const int blocks = per_row > 0 ? p.out_h * per_row : (pixels + kPixels - 1) / kPixels;
-  const Range r = split_range(blocks, core, cores);
+  // Balanced (share c starts at block floor(c * blocks / cores)), not
+  // split_range's ceil chunks: fast mode runs 8 shares on 2 threads, and 9
+  // blocks (a 7x7 map) in chunks of 2 would leave 8 to the first 4 shares.
+  const auto first_block = [&](int c) {
+    return static_cast<int>(static_cast<int64_t>(blocks) * c / cores);
+  };
+  const Range r{first_block(core), first_block(core + 1)};
   const auto start = [&](int b) {
     if (per_row > 0) return b / per_row * p.out_w + b % per_row * kPixels;
     return std::min(b * kPixels, pixels);
   };
   return Range{start(r.begin), start(r.end)};
+}
+
+int repeated_input_copies(const Conv2dParams& p, const int8_t* weights_ohwi) {
+  constexpr int kMaxCopies = 8;  // kernels::kMaxAddCopies
+  const std::size_t n = static_cast<std::size_t>(p.out_c) * p.k_h * p.k_w * p.in_c;
+  for (int k = kMaxCopies; k >= 2; --k) {
+    if (p.in_c % k != 0) continue;
+    bool repeated = true;
+    for (std::size_t i = 0; i < n && repeated; ++i)
+      repeated = weights_ohwi[i] == weights_ohwi[i - i % static_cast<std::size_t>(k)];
+    if (repeated) return k;
+  }
+  return 1;
+}
+
+Conv2dParams logical_params(const PackedConv2d& packed) {
+  Conv2dParams p = packed.params;
+  p.in_c /= packed.in_copies;
+  return p;
 }
 
 bool use_row_layout(const Conv2dParams& p) {
