@@ -180,6 +180,9 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
     const runtime::BoundNode& node = plan.nodes[ni];
     const std::span<const KernelCall> calls = table.node(ni);
     if (node.tiles.empty()) unsupported(node, "a node without tiles");
+    // The emitted runtime has no row-band schedule (docs/l3-activations.md).
+    if (!node.bands.empty())
+      unsupported(node, "activations in L3 (the layer runs in row bands; emit needs them in L2)");
     for (const KernelCall& call : calls) check_call(node, call);
     const KernelCall& first = calls.front();
     const runtime::BoundTensor& out = plan.tensors.at(static_cast<std::size_t>(node.output));

@@ -29,9 +29,9 @@ int32_t element(const std::byte* base, DType type, std::size_t i) {
   return 0;
 }
 
-void read_tensor(const std::byte* l2, const BoundTensor& t, int32_t* out) {
+void read_tensor(const std::byte* base, const BoundTensor& t, int32_t* out) {
   const std::size_t n = static_cast<std::size_t>(t.h) * t.w * t.c;
-  for (std::size_t i = 0; i < n; ++i) out[i] = element(l2 + t.offset, t.dtype, i);
+  for (std::size_t i = 0; i < n; ++i) out[i] = element(base, t.dtype, i);
 }
 
 // Fast mode's host threads: as asked, else the hardware's, at most the
@@ -83,6 +83,7 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
   bound_ = bind_plan(plan_, BindOptions{emulate ? options_.cores : 1}, memories_);
   std::byte* const l1 = memories_.bytes(MemLevel::l1, 0, bound_.arenas.l1_bytes).data();
   l2_ = memories_.bytes(MemLevel::l2, 0, bound_.arenas.l2_bytes).data();
+  l3_ = memories_.bytes(MemLevel::l3, 0, bound_.arenas.l3_bytes).data();
 
   // Constant data to its level (L3-resident segments reach L2 by prefetch).
   // Fast mode reads every constant from the blob in place.
@@ -101,6 +102,7 @@ Executor::Executor(LoadedPlan plan, const ExecOptions& options)
   }
   bases_[static_cast<std::size_t>(Space::l1)] = l1;
   bases_[static_cast<std::size_t>(Space::l2)] = l2_;
+  bases_[static_cast<std::size_t>(Space::l3)] = l3_;
   // Kernels only read the blob (no operand in Space::weights is written).
   bases_[static_cast<std::size_t>(Space::weights)] =
       const_cast<std::byte*>(reinterpret_cast<const std::byte*>(bound_.weights.data()));
@@ -150,7 +152,7 @@ const RunResult& Executor::run(std::span<const std::byte> input) {
          bound_.model_name, input.size(), in.name, in.h, in.w, in.c, kernels::dtype_name(in.dtype),
          in.bytes);
   }
-  std::memcpy(l2_ + in.offset, input.data(), input.size());
+  std::memcpy(tensor_bytes(in), input.data(), input.size());
   for (LayerCounters& c : result_.counters) c = LayerCounters{std::move(c.name), {}, 0, 0};
   if (options_.mode == ExecMode::emulate) {
     run_emulate();
@@ -160,7 +162,7 @@ const RunResult& Executor::run(std::span<const std::byte> input) {
   int32_t* out = result_.outputs.data();
   for (int id : bound_.outputs) {
     const BoundTensor& t = bound_.tensors[static_cast<std::size_t>(id)];
-    read_tensor(l2_, t, out);
+    read_tensor(tensor_bytes(t), t, out);
     out += static_cast<std::size_t>(t.h) * t.w * t.c;
   }
   return result_;
@@ -169,7 +171,7 @@ const RunResult& Executor::run(std::span<const std::byte> input) {
 void Executor::collect(std::size_t node_index) {
   if (!options_.keep_layer_outputs) return;
   const BoundTensor& t = bound_.tensors[static_cast<std::size_t>(bound_.nodes[node_index].output)];
-  read_tensor(l2_, t, result_.layers[node_index].values.data());
+  read_tensor(tensor_bytes(t), t, result_.layers[node_index].values.data());
 }
 
 }  // namespace wren::runtime

@@ -27,11 +27,23 @@ void Executor::run_emulate() {
     const auto dma_in = [&](const BoundTile& t) {
       return dma.issue(transfers.subspan(t.dma_in_begin, t.dma_in_count));
     };
+    // Row bands (L3 tensors): tile ti starts band band_at[ti]'s staging.
+    std::size_t next_band = 0;
+    const auto starts_band = [&](std::size_t ti) {
+      return next_band < node.bands.size() && node.bands[next_band].first_tile == ti;
+    };
+    DmaCounters band_loads;
+    if (starts_band(0)) band_transition(node, next_band++, band_loads);
     DmaId next_in = dma_in(node.tiles[0]);
     // The dma_out ids of the previous tile and of the one before it.
     DmaId last_out{}, older_out{};
     for (std::size_t ti = 0; ti < node.tiles.size(); ++ti) {
       const BoundTile& tile = node.tiles[ti];
+      if (ti > 0 && starts_band(ti)) {
+        band_transition(node, next_band++, band_loads);
+        next_in = dma_in(tile);
+        last_out = older_out = DmaId{};
+      }
       if (next_in.value != 0) dma.wait(next_in);
       if (tile.wait_previous_out && last_out.value != 0) dma.wait(last_out);
       // Tile ti - 2 used the same half of a double buffer: its output must be
@@ -40,7 +52,9 @@ void Executor::run_emulate() {
       if (older_out > next_in) dma.wait(older_out);
       next_in = DmaId{};
       const BoundTile* following = ti + 1 < node.tiles.size() ? &node.tiles[ti + 1] : nullptr;
-      const bool early = following != nullptr && following->dma_in_early;
+      // A band's first tile loads from staging its band transition fills.
+      const bool band_next = following != nullptr && starts_band(ti + 1);
+      const bool early = following != nullptr && following->dma_in_early && !band_next;
       if (early) next_in = dma_in(*following);
       if (memories_.checked()) guard_tile(node, ti, early);
       run_kernel_call(*team_, calls[ti], bases_, isa_);
@@ -55,19 +69,39 @@ void Executor::run_emulate() {
       const DmaId out = dma.issue(transfers.subspan(tile.dma_out_begin, tile.dma_out_count));
       older_out = last_out;
       if (out.value != 0) last_out = out;
-      if (following != nullptr && !early) next_in = dma_in(*following);
+      if (following != nullptr && !early && !band_next) next_in = dma_in(*following);
     }
     dma.wait_all();
+    if (!node.bands.empty()) {
+      dma.issue(node.bands.back().store);
+      dma.wait_all();
+    }
     if (memories_.checked()) memories_.clear_guards(MemLevel::l1);
     after = dma.counters();
     counters.dma = after - before;
     // This window's L3 traffic was the next node's prefetch.
-    const DmaDirectionCounts l3_here = counters.dma.at(MemLevel::l3, MemLevel::l2);
-    counters.dma.at(MemLevel::l3, MemLevel::l2) = l3_for_next;
+    // Its band loads were this node's own.
+    DmaDirectionCounts& l3_l2 = counters.dma.at(MemLevel::l3, MemLevel::l2);
+    const DmaDirectionCounts& own = band_loads.at(MemLevel::l3, MemLevel::l2);
+    const DmaDirectionCounts l3_here{l3_l2.bytes - own.bytes, l3_l2.transfers - own.transfers,
+                                     l3_l2.rows - own.rows};
+    l3_l2 = DmaDirectionCounts{l3_for_next.bytes + own.bytes, l3_for_next.transfers + own.transfers,
+                               l3_for_next.rows + own.rows};
     l3_for_next = l3_here;
     counters.kernel_calls = team_->fork_count() - forks_before;
     collect(ni);
   }
+}
+
+void Executor::band_transition(const BoundNode& node, std::size_t band, DmaCounters& band_loads) {
+  DmaEngine& dma = *dma_;
+  // The previous band's tiles have written their rows to staging: store
+  // them before this band's tiles overwrite it, then stage this band's input.
+  dma.wait_all();
+  if (band > 0) dma.issue(node.bands[band - 1].store);
+  dma.issue(node.bands[band].load);
+  dma.wait_all();
+  for (const DmaTransfer& t : node.bands[band].load) band_loads.add(t);
 }
 
 void Executor::guard_tile(const BoundNode& node, std::size_t ti, bool next_in_flight) {

@@ -19,7 +19,7 @@ KernelCall layer_call(const BoundPlan& plan, const BoundNode& node) {
   KernelCall call = plan_kernel_call(node.kernel, node.params);
   const auto tensor = [&](int id) {
     const BoundTensor& t = plan.tensors[static_cast<std::size_t>(id)];
-    return OperandRef{Space::l2, t.offset, t.bytes};
+    return OperandRef{t.level == MemLevel::l3 ? Space::l3 : Space::l2, t.offset, t.bytes};
   };
   call.operand(Operand::in) = tensor(node.inputs[0]);
   if (node.inputs.size() > 1) call.operand(Operand::in2) = tensor(node.inputs[1]);

@@ -554,6 +554,88 @@ void schedule_tiles(BoundNode& node) {
   }
 }
 
+// L3 bytes [begin, end) of `t` inside one of `tensors` (ids) living in L3.
+bool inside_l3_tensor(const BoundPlan& bp, const std::vector<int>& tensors, const DmaTransfer& t) {
+  const auto [begin, end] = extent_at(t, MemLevel::l3);
+  for (int id : tensors) {
+    const BoundTensor& x = bp.tensors[static_cast<std::size_t>(id)];
+    if (x.level == MemLevel::l3 && begin >= x.offset && end <= uint64_t{x.offset} + x.bytes)
+      return true;
+  }
+  return false;
+}
+
+bool touches_l3(const BoundPlan& bp, const BoundNode& node) {
+  bool any = bp.tensors[static_cast<std::size_t>(node.output)].level == MemLevel::l3;
+  for (int id : node.inputs)
+    any = any || bp.tensors[static_cast<std::size_t>(id)].level == MemLevel::l3;
+  return any;
+}
+
+// The node's row bands (plan.fbs L3Band): in tile order, covering every
+// tile, their copies between the node's L3 tensors and L2.
+void bind_bands(const BoundPlan& bp, BoundNode& node, const fb::Node& f, const Memories& mem,
+                const Where& w) {
+  const auto* v = f.l3_bands();
+  if (v == nullptr || v->size() == 0) {
+    if (touches_l3(bp, node)) bad(w, "reads or writes an L3 tensor but has no l3_bands");
+    return;
+  }
+  if (!touches_l3(bp, node)) bad(w, "l3_bands without an L3 input or output");
+  uint64_t next_tile = 0;
+  for (flatbuffers::uoffset_t bi = 0; bi < v->size(); ++bi) {
+    const fb::L3Band* fb_band = v->Get(bi);
+    if (fb_band == nullptr) bad(w, "l3_bands[{}] missing", bi);
+    if (fb_band->first_tile() < 0 || static_cast<uint64_t>(fb_band->first_tile()) != next_tile ||
+        fb_band->tiles() <= 0 ||
+        !inside(next_tile, static_cast<uint64_t>(fb_band->tiles()), node.tiles.size())) {
+      bad(w, "l3_bands[{}]: tiles [{}, {} + {}) do not continue at tile {} of {}", bi,
+          fb_band->first_tile(), fb_band->first_tile(), fb_band->tiles(), next_tile,
+          node.tiles.size());
+    }
+    BoundBand band;
+    band.first_tile = static_cast<uint32_t>(fb_band->first_tile());
+    band.tiles = static_cast<uint32_t>(fb_band->tiles());
+    next_tile += band.tiles;
+    const std::string what = fmt::format("l3_bands[{}].load", bi);
+    if (const auto* loads = fb_band->load()) {
+      for (flatbuffers::uoffset_t i = 0; i < loads->size(); ++i) {
+        band.load.push_back(checked_transfer(loads->Get(i), MemLevel::l3, MemLevel::l2, mem,
+                                             bp.l2_data_bytes, w, what.c_str(), i));
+        if (!inside_l3_tensor(bp, node.inputs, band.load.back()))
+          bad(w, "{}[{}]: L3 bytes outside the node's L3 inputs", what, i);
+      }
+    }
+    const std::string what_store = fmt::format("l3_bands[{}].store", bi);
+    if (const auto* stores = fb_band->store()) {
+      for (flatbuffers::uoffset_t i = 0; i < stores->size(); ++i) {
+        band.store.push_back(checked_transfer(stores->Get(i), MemLevel::l2, MemLevel::l3, mem,
+                                              bp.l2_data_bytes, w, what_store.c_str(), i));
+        if (!inside_l3_tensor(bp, {node.output}, band.store.back()))
+          bad(w, "{}[{}]: L3 bytes outside the node's L3 output", what_store, i);
+      }
+    }
+    node.bands.push_back(std::move(band));
+  }
+  if (next_tile != node.tiles.size())
+    bad(w, "l3_bands cover {} of its {} tiles", next_tile, node.tiles.size());
+}
+
+// Activations in L3 never share bytes with the weights copied there at bind.
+void check_l3_tensors_clear_of_segments(const BoundPlan& bp, const Where& w) {
+  for (const BoundTensor& t : bp.tensors) {
+    if (t.level != MemLevel::l3) continue;
+    for (const BoundNode& n : bp.nodes) {
+      const BoundSegment& s = n.segment;
+      if (s.present && s.level == MemLevel::l3 &&
+          uint64_t{t.offset} < uint64_t{s.level_offset} + s.bytes &&
+          uint64_t{s.level_offset} < uint64_t{t.offset} + t.bytes) {
+        bad(w, "tensor '{}' overlaps node '{}''s weights in L3", t.name, n.name);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 ArenaSizes plan_arena_sizes(const LoadedPlan& plan) {
@@ -651,8 +733,15 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     const uint64_t need = elems_bytes(uint64_t(t.h) * t.w * t.c, t.dtype);
     if (need != t.bytes)
       bad(top, "tensor {} '{}': {} bytes, its shape needs {}", i, t.name, t.bytes, need);
-    if (f->level() != fb::MemLevel::l2) bad(top, "tensor {} '{}': level is not L2", i, t.name);
-    if (!inside(t.offset, t.bytes, bp.l2_data_bytes)) {
+    if (f->level() == fb::MemLevel::l3) {
+      t.level = MemLevel::l3;
+      if (!inside(t.offset, t.bytes, mem.size_bytes(MemLevel::l3))) {
+        bad(top, "tensor {} '{}': offset {} + {} bytes outside L3 ({} bytes)", i, t.name, t.offset,
+            t.bytes, mem.size_bytes(MemLevel::l3));
+      }
+    } else if (f->level() != fb::MemLevel::l2) {
+      bad(top, "tensor {} '{}': level is neither L2 nor L3", i, t.name);
+    } else if (!inside(t.offset, t.bytes, bp.l2_data_bytes)) {
       bad(top, "tensor {} '{}': offset {} + {} bytes outside L2's data area ({} of {} bytes)", i,
           t.name, t.offset, t.bytes, bp.l2_data_bytes, bp.arenas.l2_bytes);
     }
@@ -718,9 +807,10 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
     for (int id : node.inputs) {
       const BoundTensor& a = bp.tensors[static_cast<std::size_t>(id)];
       const BoundTensor& o = bp.tensors[static_cast<std::size_t>(node.output)];
-      if (uint64_t{a.offset} < uint64_t{o.offset} + o.bytes &&
+      if (a.level == o.level && uint64_t{a.offset} < uint64_t{o.offset} + o.bytes &&
           uint64_t{o.offset} < uint64_t{a.offset} + a.bytes) {
-        bad(w, "output tensor {} overlaps input tensor {} in L2", node.output, id);
+        bad(w, "output tensor {} overlaps input tensor {} in {}", node.output, id,
+            mem_level_name(a.level));
       }
     }
     bind_tensor_shapes(bp, node, w);
@@ -744,8 +834,11 @@ BoundPlan bind_plan(const LoadedPlan& plan, const BindOptions& options, const Me
       bind_tile(bp, node, *f->tiles()->Get(ti), mem, w);
     }
     schedule_tiles(node);
+    w.tile = -1;
+    bind_bands(bp, node, *f, mem, w);
     bp.nodes.push_back(std::move(node));
   }
+  check_l3_tensors_clear_of_segments(bp, top);
   for (int id : bp.outputs) {
     if (!produced[static_cast<std::size_t>(id)]) bad(top, "output tensor {} is never produced", id);
   }

@@ -208,9 +208,23 @@ TEST(Compile, LayerThatFitsNoTilingNamesLayerAndBytes) {
   }
 }
 
-TEST(Compile, NetworkTooLargeForL2SaysByHowMuch) {
+TEST(Compile, ActivationsTooLargeForL2LiveInL3InRowBands) {
   // 400x400x3 input and a 400x400x8 output: 1.76 MB alive at once.
   const ir::Graph g = testing::make_conv_graph(400, 400, 3, 8, 3, 1, 1);
+  const std::vector<uint8_t> bytes = compile_graph(g, load_default_target()).plan_bytes;
+  const LoadedPlan plan = load_plan_bytes(bytes, "l3.wplan");
+  int l3_tensors = 0;
+  for (const fb::Tensor* t : *plan.plan()->tensors()) l3_tensors += t->level() == fb::MemLevel::l3;
+  EXPECT_GE(l3_tensors, 1);
+  const fb::Node* conv = plan.plan()->nodes()->Get(0);
+  ASSERT_NE(conv->l3_bands(), nullptr);
+  EXPECT_GT(conv->l3_bands()->size(), 1u);
+  EXPECT_LE(plan.plan()->l2_peak_bytes(), load_default_target().l2_usable_bytes());
+}
+
+TEST(Compile, NetworkTooLargeForL2SaysByHowMuch) {
+  // One row of 200000 pixels: a band cannot be smaller than the whole map.
+  const ir::Graph g = testing::make_conv_graph(1, 200000, 3, 8, 1, 1, 0);
   try {
     compile_graph(g, load_default_target());
     FAIL() << "no error";

@@ -53,7 +53,7 @@ void add_tensors(fb::PlanT& plan, const ir::Graph& g, const MemoryPlacement& mem
     ft->scale = src.scale;
     ft->channel_scales = src.channel_scales;
     ft->copies = src.copies;
-    ft->level = fb::MemLevel::l2;
+    ft->level = mem.tensor_lives_in_l3(static_cast<int>(t)) ? fb::MemLevel::l3 : fb::MemLevel::l2;
     ft->bytes = static_cast<uint32_t>(tensor_bytes(src));
     ft->offset = mem.tensor_offset(static_cast<int>(t));
     ft->first_use = static_cast<int>(t) == g.input ? -1 : mem.lifetimes[t].first;
@@ -142,6 +142,19 @@ void add_memory_map(fb::PlanT& plan, const ir::Graph& g, const MemoryPlacement& 
     if (mem.tensor_buffer[t] >= 0) {
       const PlannedBuffer& b = mem.l2[static_cast<std::size_t>(mem.tensor_buffer[t])];
       add_region(b, fb::RegionKind::activation, fb::MemLevel::l2, b.offset);
+    } else if (mem.tensor_lives_in_l3(static_cast<int>(t))) {
+      const PlannedBuffer b{g.tensors[t].name, tensor_bytes(g.tensors[t]), mem.lifetimes[t].first,
+                            mem.lifetimes[t].last, mem.tensor_l3_offset[t]};
+      add_region(b, fb::RegionKind::activation, fb::MemLevel::l3, b.offset);
+    }
+  }
+  for (std::size_t i = 0; i < mem.band_input.size(); ++i) {
+    std::vector<int> staging = mem.band_input[i];
+    staging.push_back(mem.band_output[i]);
+    for (int bi : staging) {
+      if (bi < 0) continue;
+      const PlannedBuffer& b = mem.l2[static_cast<std::size_t>(bi)];
+      add_region(b, fb::RegionKind::activation_staging, fb::MemLevel::l2, b.offset);
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -214,6 +227,14 @@ std::unique_ptr<fb::NodeT> tiled_node(const ir::Op& op, const LayerTiling& tilin
     ft->cycles->dma_in = rounded_cycles(tile.time.dma_in);
     ft->cycles->dma_out = rounded_cycles(tile.time.dma_out);
     node->tiles.push_back(std::move(ft));
+  }
+  for (const TiledBand& band : tiling.bands) {
+    auto fband = std::make_unique<fb::L3BandT>();
+    fband->first_tile = band.first_tile, fband->tiles = band.tiles;
+    for (const Transfer& t : band.load) fband->load.push_back(plan::to_fb(t));
+    for (const Transfer& t : band.store) fband->store.push_back(plan::to_fb(t));
+    fband->cycles = rounded_cycles(band.l3_cycles);
+    node->l3_bands.push_back(std::move(fband));
   }
   return node;
 }

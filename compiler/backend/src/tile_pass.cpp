@@ -68,8 +68,12 @@ std::vector<LayerTiling> tile_graph(const ir::Graph& graph, const Target& target
                                     const MemoryPlacement& memory, const TilingPolicy& policy) {
   std::vector<LayerTiling> tilings;
   const int n = static_cast<int>(graph.ops.size());
-  for (int i = 0; i < n; ++i)
-    tilings.push_back(tile_layer(graph, i, target, layer_placement(graph, i, memory), policy));
+  for (int i = 0; i < n; ++i) {
+    tilings.push_back(
+        memory.rows_per_band(i) > 0
+            ? tile_layer_in_bands(graph, i, target, memory, policy)
+            : tile_layer(graph, i, target, layer_placement(graph, i, memory), policy));
+  }
   return tilings;
 }
 

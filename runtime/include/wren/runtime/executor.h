@@ -155,6 +155,14 @@ class Executor {
   SpaceBases bases_{};
   std::vector<BufferRange> live_;  // checked mode: guard() argument, reserved at bind
   std::byte* l2_ = nullptr;
+  std::byte* l3_ = nullptr;
+  // Where a tensor's bytes are (L2 or L3, host-addressable in both modes).
+  std::byte* tensor_bytes(const BoundTensor& t) const {
+    return (t.level == MemLevel::l3 ? l3_ : l2_) + t.offset;
+  }
+  // A band's L3 -> L2 loads (before its first tile) and, for the band
+  // before it, L2 -> L3 stores; counts the loads into `band_loads`.
+  void band_transition(const BoundNode& node, std::size_t band, DmaCounters& band_loads);
   RunResult result_;
 };
 

@@ -27,8 +27,8 @@ namespace wren::runtime {
 
 // Where an operand lives: the emulated L1 or L2, the plan's weights blob
 // (fast mode reads constants in place), or host memory the executor owns.
-enum class Space : uint8_t { none, l1, l2, weights, host };
-inline constexpr int kNumSpaces = 5;
+enum class Space : uint8_t { none, l1, l2, weights, host, l3 };
+inline constexpr int kNumSpaces = 6;
 
 // An operand's role, i.e. the kernels::KernelBuffers field it fills.
 enum class Operand : uint8_t { in, in2, weights, bias, acc_in, rq_mul, rq_add, out, scratch };

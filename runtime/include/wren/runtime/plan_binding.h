@@ -24,8 +24,12 @@
 //   the tile params need (im2col: bytes_per_core >= the kernel's scratch
 //   size for the tile, for each of the target's cores);
 // - every DMA transfer is non-empty, goes the planned direction
-//   (tile in: L2 -> L1, tile out: L1 -> L2, prefetch: L3 -> L2) and lies
-//   inside both arenas (runtime::validate_transfer).
+//   (tile in: L2 -> L1, tile out: L1 -> L2, prefetch and band load: L3 -> L2,
+//   band store: L2 -> L3) and lies inside both arenas
+//   (runtime::validate_transfer);
+// - a tensor in L3 lies inside L3 after the weights' copies; a node touching
+//   one has bands covering its tiles in order, each band load's L3 bytes
+//   inside an L3 input of the node and each store's inside its L3 output.
 #pragma once
 
 #include <array>
@@ -110,12 +114,20 @@ struct BoundTensor {
   double scale = 0;
   std::vector<double> channel_scales;  // per channel (c entries), or empty: `scale` for all
   int copies = 1;                      // stored channels per logical channel (they sum)
-  uint32_t offset = 0;                 // in L2
+  MemLevel level = MemLevel::l2;       // L2, or L3 (its nodes then run in row bands)
+  uint32_t offset = 0;                 // in its level
   uint32_t bytes = 0;
 
   double scale_of(int channel) const {
     return channel_scales.empty() ? scale : channel_scales.at(static_cast<std::size_t>(channel));
   }
+};
+
+// Tiles [first_tile, first_tile + tiles) of a node with an L3 input or
+// output: `load` (L3 -> L2) before them, `store` (L2 -> L3) after them.
+struct BoundBand {
+  uint32_t first_tile = 0, tiles = 0;
+  std::vector<DmaTransfer> load, store;
 };
 
 struct BoundNode {
@@ -130,7 +142,8 @@ struct BoundNode {
   std::vector<DmaTransfer> l3_prefetch;
   std::vector<BoundTile> tiles;
   std::vector<DmaTransfer> tile_transfers;
-  uint64_t macs = 0;  // as the plan states
+  std::vector<BoundBand> bands;  // empty: every tensor of the node in L2
+  uint64_t macs = 0;             // as the plan states
 };
 
 struct BindOptions {

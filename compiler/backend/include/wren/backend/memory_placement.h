@@ -2,7 +2,11 @@
 // lives. Each node's constant data gets its segment layout (param_layout);
 // activations are placed in L2 from their lifetimes, weights stay resident in
 // L2 when everything fits, else the largest segments move to L3 one at a
-// time and are streamed into double-buffered L2 staging buffers.
+// time and are streamed into double-buffered L2 staging buffers. When the
+// activations alone still exceed L2, the largest tensor alive where L2 peaks
+// moves to L3 (its producer and readers then run in row bands, l3_bands.h)
+// or, when that is a band's staging buffer, its layer's bands are halved;
+// a plan that fits L2 is never changed by this.
 #pragma once
 
 #include <cstdint>
@@ -35,9 +39,22 @@ struct MemoryPlacement {
   std::vector<bool> in_l3;           // op -> segment streamed from L3
   std::vector<uint64_t> l3_offset;   // op -> offset in L3
   uint64_t l2_peak = 0, l3_bytes = 0;
+  // Activations in L3 (empty vectors when none: every tensor in L2).
+  std::vector<bool> tensor_in_l3;            // tensor id -> lives in L3
+  std::vector<uint64_t> tensor_l3_offset;    // tensor id -> offset in L3
+  std::vector<int> band_rows;                // op -> output rows per band (0: not banded)
+  std::vector<std::vector<int>> band_input;  // op -> per input, its L2 staging buffer (-1: none)
+  std::vector<int> band_output;              // op -> its output's L2 staging buffer (-1: none)
+  uint64_t l3_activation_bytes = 0;          // L3 bytes of activations (after the weights)
 
-  // L2 offset of a tensor (0 for a tensor no node uses).
+  // Offset of a tensor in its level (0 for a tensor no node uses).
   uint32_t tensor_offset(int tensor) const;
+  bool tensor_lives_in_l3(int tensor) const {
+    return !tensor_in_l3.empty() && tensor_in_l3[static_cast<std::size_t>(tensor)];
+  }
+  int rows_per_band(int op) const {
+    return band_rows.empty() ? 0 : band_rows[static_cast<std::size_t>(op)];
+  }
 };
 
 // Where weights start: resident in L2 while they fit (wren), or all in L3,

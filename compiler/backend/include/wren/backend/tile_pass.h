@@ -39,6 +39,12 @@ void apply_policy_settings(TilerPolicy policy, Target& target);
 // The L2 addresses op `op_index` reads and writes under `memory`.
 LayerPlacement layer_placement(const ir::Graph& graph, int op_index, const MemoryPlacement& memory);
 
+// Op `op_index`, whose input or output lives in L3, tiled band by band
+// (l3_bands.h): each band as a layer of its own on its L2 rows or staging
+// buffers, every band with the first band's kernel.
+LayerTiling tile_layer_in_bands(const ir::Graph& graph, int op_index, const Target& target,
+                                const MemoryPlacement& memory, const TilingPolicy& policy);
+
 // One tiling per op, in graph order, each by tile_layer() with `policy`;
 // throws Error(does_not_fit) for the first layer without a tiling.
 std::vector<LayerTiling> tile_graph(const ir::Graph& graph, const Target& target,

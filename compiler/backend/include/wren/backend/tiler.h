@@ -89,6 +89,15 @@ struct TileShape {
   int out_rows = 0, out_cols = 0, out_chs = 0, in_chs = 0;
 };
 
+// A band of output rows of a layer with an L3 input or output
+// (l3_bands.h): its tiles, the L3 -> L2 copies of its input rows before
+// them and the L2 -> L3 copy of its output rows after them.
+struct TiledBand {
+  int first_tile = 0, tiles = 0;
+  std::vector<Transfer> load, store;
+  double l3_cycles = 0;  // load + store, serial with the band's tiles
+};
+
 struct LayerTiling {
   kernels::KernelId kernel = kernels::KernelId::count;
   TileShape shape;
@@ -99,6 +108,7 @@ struct LayerTiling {
   bool double_buffered = true;  // false: each tile's transfers wait for the previous compute
   int candidates_tried = 0;
   bool policy_fallback = false;  // PolicyDecision::fallback
+  std::vector<TiledBand> bands;  // empty: the layer reads and writes L2 tensors only
 };
 
 // One candidate tiling of a layer: tile sizes, kernel variant, and whether

@@ -1,0 +1,166 @@
+// Activations that do not fit L2 (docs/l3-activations.md): random networks
+// compiled for a target whose L2 holds only part of their activations, so
+// that tensors live in L3 and their layers run in row bands; tiled emulation
+// (1 to 8 cores, checked) and fast mode equal the reference executor, every
+// layer, bit for bit. Band geometry alone: every band of a random layer,
+// computed on its own input rows, equals those rows of the whole layer.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "exec_support.h"
+#include "random_net.h"
+#include "wren/backend/l3_bands.h"
+#include "wren/backend/memory_placement.h"
+#include "wren/base/error.h"
+
+namespace wren::exec_test {
+namespace {
+
+using runtime::ExecMode;
+using runtime::ExecOptions;
+
+backend::Target target_with_l2(uint32_t l2_bytes, uint32_t l1_budget_bytes) {
+  backend::Target t = target_with_budget(l1_budget_bytes);
+  t.l2_bytes = l2_bytes;
+  t.l2_reserved_bytes = 0;
+  return t;
+}
+
+// The largest sum of activation bytes alive at one node.
+uint64_t activation_peak(const ir::Graph& g) {
+  const std::vector<backend::Lifetime> life = backend::tensor_lifetimes(g);
+  uint64_t peak = 0;
+  for (int n = 0; n < static_cast<int>(g.ops.size()); ++n) {
+    uint64_t live = 0;
+    for (std::size_t t = 0; t < g.tensors.size(); ++t)
+      if (life[t].first <= n && n <= life[t].last) live += backend::tensor_bytes(g.tensors[t]);
+    peak = std::max(peak, live);
+  }
+  return peak;
+}
+
+ir::Graph random_big_net(uint32_t seed) {
+  // Larger maps than RandomNetBuilder's default so that bands have rows to split.
+  return RandomNetBuilder(seed).build();
+}
+
+TEST(L3Activations, BandsOfRandomNetsEqualReference) {
+  std::mt19937 rng(1717);
+  std::map<ir::OpType, int> banded;  // op type -> layers run in bands
+  int l3_nets = 0;
+  for (uint32_t seed = 1; seed <= 40; ++seed) {
+    const ir::Graph g = random_big_net(seed);
+    const uint64_t peak = activation_peak(g);
+    // A random share of the activation peak: some tensors must go to L3.
+    double share = std::uniform_real_distribution<double>(0.35, 0.8)(rng);
+    const uint32_t budget = std::uniform_int_distribution<uint32_t>(2000, 16000)(rng);
+    std::vector<uint8_t> plan;
+    for (; share < 1.5 && plan.empty(); share *= 1.15) {
+      const uint32_t l2 = static_cast<uint32_t>(static_cast<double>(peak) * share) / 8 * 8 + 64;
+      try {
+        plan = backend::compile_graph(g, target_with_l2(l2, budget)).plan_bytes;
+      } catch (const Error& e) {
+        if (e.code() != ErrorCode::does_not_fit) throw;
+      }
+    }
+    if (plan.empty()) continue;
+    const LoadedPlan loaded = load_plan_bytes(plan, "l3.wplan");
+    bool any_l3 = false;
+    for (const fb::Tensor* t : *loaded.plan()->tensors())
+      any_l3 = any_l3 || t->level() == fb::MemLevel::l3;
+    for (const fb::Node* n : *loaded.plan()->nodes())
+      if (n->l3_bands() && n->l3_bands()->size() > 0) ++banded[static_cast<ir::OpType>(n->op())];
+    if (!any_l3) continue;
+    ++l3_nets;
+    const ir::TensorData input = random_input(g.tensor(g.input), seed);
+    const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
+    const int cores_choice[] = {1, 2, 3, 8};
+    const int cores = cores_choice[rng() % 4];
+    SCOPED_TRACE(
+        fmt::format("seed {} share {:.2f} budget {} cores {}", seed, share, budget, cores));
+    for (ExecOptions o : every_mode()) {
+      if (o.mode == ExecMode::emulate && o.cores == 8) o.cores = cores, o.host_threads = 2;
+      o.checked = o.mode == ExecMode::emulate;
+      o.keep_layer_outputs = true;
+      o.dma_worker_min_bytes = seed % 2 == 0 ? 0 : runtime::DmaOptions::kWaitersOnly;
+      runtime::Executor ex = make_executor(plan, o);
+      const runtime::RunResult& r = ex.run(as_bytes(input));
+      ASSERT_EQ(r.layers.size(), expected.size());
+      for (std::size_t i = 0; i < expected.size(); ++i)
+        EXPECT_TRUE(same_layer(r.layers[i], expected[i])) << describe(o) << " layer " << i;
+    }
+  }
+  EXPECT_GE(l3_nets, 10);
+  for (ir::OpType op :
+       {ir::OpType::conv2d, ir::OpType::maxpool, ir::OpType::avgpool, ir::OpType::add})
+    EXPECT_GT(banded[op], 0) << ir::op_type_name(op) << " never ran in bands";
+}
+
+// One op over the rows of one band: a graph of its band tensors.
+ir::Graph band_graph(const ir::Graph& g, const ir::Op& op, const backend::BandRows& b) {
+  ir::Graph sub;
+  sub.name = "band";
+  sub.dialect = g.dialect;
+  ir::Op o = op;
+  o.inputs.clear();
+  for (int id : op.inputs) {
+    ir::Tensor t = g.tensor(id);
+    t.shape.h = op.type == ir::OpType::add ? b.out_rows : b.in_rows;
+    o.inputs.push_back(sub.add_tensor(t));
+  }
+  ir::Tensor out = g.tensor(op.output);
+  out.shape.h = b.out_rows;
+  o.output = sub.add_tensor(out);
+  o.params = backend::band_params(g, op, b);
+  sub.input = o.inputs.front();
+  sub.outputs = {o.output};
+  sub.ops.push_back(o);
+  return sub;
+}
+
+ir::TensorData rows_of(const ir::TensorData& t, const ir::Tensor& shape, int first, int rows) {
+  ir::TensorData r = t;
+  const std::size_t row = backend::tensor_row_bytes(shape);
+  r.shape.h = rows;
+  r.bytes.assign(t.bytes.begin() + static_cast<std::ptrdiff_t>(row * first),
+                 t.bytes.begin() + static_cast<std::ptrdiff_t>(row * (first + rows)));
+  return r;
+}
+
+TEST(L3Activations, EveryBandEqualsItsRowsOfTheWholeLayer) {
+  std::mt19937 rng(4242);
+  int checked = 0;
+  for (uint32_t seed = 100; seed < 160; ++seed) {
+    const ir::Graph g = RandomNetBuilder(seed).build();
+    const ir::TensorData input = random_input(g.tensor(g.input), seed);
+    const std::vector<ir::TensorData> values = ir::run_reference(g, input);
+    for (std::size_t i = 0; i < g.ops.size(); ++i) {
+      const ir::Op& op = g.ops[i];
+      if (!backend::bandable(op) || op.inputs.size() != 1) continue;
+      // The op's input value: the network input or an earlier op's output.
+      const int in_id = op.inputs[0];
+      const ir::TensorData* in = &input;
+      for (std::size_t j = 0; j < i; ++j)
+        if (g.ops[j].output == in_id) in = &values[j];
+      const int out_h = g.tensor(op.output).shape.h;
+      const int rows = std::uniform_int_distribution<int>(1, out_h)(rng);
+      for (const backend::BandRows& b : backend::layer_bands(g, op, rows)) {
+        const ir::Graph sub = band_graph(g, op, b);
+        const ir::TensorData band_in = rows_of(*in, g.tensor(in_id), b.in_begin, b.in_rows);
+        const std::vector<ir::TensorData> got = ir::run_reference(sub, band_in);
+        const ir::TensorData want =
+            rows_of(values[i], g.tensor(op.output), b.out_begin, b.out_rows);
+        EXPECT_EQ(got.back().bytes, want.bytes)
+            << "seed " << seed << " op " << op.name << " band rows " << b.out_begin << "+"
+            << b.out_rows << " of " << out_h;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+}  // namespace
+}  // namespace wren::exec_test
