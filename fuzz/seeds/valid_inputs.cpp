@@ -60,6 +60,19 @@ std::vector<SeedFile> plan_seeds() {
   out.push_back({"first_layer.wplan",
                  backend::compile_graph(exec_test::RandomNetBuilder(4).build_first_layer(), small)
                      .plan_bytes});
+  // Activations in L3, their layers in row bands (L2 of a few KB).
+  for (uint32_t seed = 1; seed < 40; ++seed) {
+    backend::Target tiny = target;
+    tiny.l2_bytes = 6144, tiny.l2_reserved_bytes = 0;
+    try {
+      out.push_back(
+          {"l3_bands.wplan",
+           backend::compile_graph(exec_test::RandomNetBuilder(seed).build(), tiny).plan_bytes});
+      break;
+    } catch (const Error& e) {
+      if (e.code() != ErrorCode::does_not_fit) throw;
+    }
+  }
   return out;
 }
 

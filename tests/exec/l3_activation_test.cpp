@@ -162,5 +162,98 @@ TEST(L3Activations, EveryBandEqualsItsRowsOfTheWholeLayer) {
   EXPECT_GT(checked, 100);
 }
 
+// A conv over 64x64x8 -> 64x64x8 with L2 for a third of it: input and
+// output in L3, the conv in bands.
+std::vector<uint8_t> banded_plan() {
+  RandomNetBuilder b(7);
+  ir::Graph g;
+  g.name = "banded";
+  g.dialect = ir::Dialect::quantlab;
+  g.input = g.add_tensor({"input", {64, 64, 8}, ir::DType::u8, 0});
+  ir::Op op;
+  op.name = "conv";
+  op.type = ir::OpType::conv2d;
+  kernels::Conv2dParams p;
+  p.in_h = p.in_w = p.out_h = p.out_w = 64;
+  p.in_c = p.out_c = 8;
+  p.k_h = p.k_w = 3;
+  p.pad_top = p.pad_bottom = p.pad_left = p.pad_right = 1;
+  op.params = p;
+  op.inputs = {g.input};
+  op.weights.assign(8 * 9 * 8, 3);
+  op.rq.mul.assign(8, 1);
+  op.rq.add.assign(8, 0);
+  op.rq.shift = 6;
+  op.output = g.add_tensor({"conv.out", {64, 64, 8}, ir::DType::u8, 0});
+  g.ops.push_back(op);
+  g.outputs = {op.output};
+  return backend::compile_graph(g, target_with_l2(16384, 8000)).plan_bytes;
+}
+
+template <class Edit>
+std::vector<uint8_t> edited(const std::vector<uint8_t>& bytes, Edit edit) {
+  auto plan = load_plan_bytes(bytes, "p").unpack();
+  edit(*plan);
+  return pack_plan(*plan);
+}
+
+void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& needle) {
+  for (ExecMode mode : {ExecMode::emulate, ExecMode::fast}) {
+    try {
+      runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"), ExecOptions{.mode = mode});
+      FAIL() << needle << ": the damaged plan bound";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(e.code(), ErrorCode::invalid_plan) << m;
+      EXPECT_NE(m.find(needle), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(L3Activations, CorruptBandsAreOneLineErrors) {
+  const std::vector<uint8_t> good = banded_plan();
+  {
+    const LoadedPlan p = load_plan_bytes(good, "good");
+    ASSERT_NE(p.plan()->nodes()->Get(0)->l3_bands(), nullptr);
+    ASSERT_GT(p.plan()->nodes()->Get(0)->l3_bands()->size(), 1u);
+    const ir::TensorData input =
+        random_input(ir::Tensor{"input", {64, 64, 8}, ir::DType::u8, 0}, 3);
+    runtime::Executor ex(load_plan_bytes(good, "good"), ExecOptions{.checked = true});
+    ex.run(as_bytes(input));
+  }
+  const auto band = [](fb::PlanT& p) -> fb::L3BandT& { return *p.nodes[0]->l3_bands[0]; };
+  // Rewrites one transfer of the plan (flatbuffers structs are immutable).
+  const auto moved = [](fb::DmaTransfer& x, auto change) {
+    plan::Transfer t = plan::from_fb(x);
+    change(t);
+    x = plan::to_fb(t);
+  };
+  expect_invalid_plan(edited(good,
+                             [&](fb::PlanT& p) {
+                               moved(band(p).load[0],
+                                     [](plan::Transfer& t) { t.src_offset = 1u << 30; });
+                             }),
+                      "l3_bands[0].load[0]");
+  expect_invalid_plan(edited(good,
+                             [&](fb::PlanT& p) {
+                               moved(band(p).load[0],
+                                     [](plan::Transfer& t) { t.src_offset += 64 * 64 * 8; });
+                             }),
+                      "outside the node's L3 inputs");
+  expect_invalid_plan(edited(good,
+                             [&](fb::PlanT& p) {
+                               moved(band(p).store[0], [](plan::Transfer& t) { t.dst_offset = 0; });
+                             }),
+                      "outside the node's L3 output");
+  expect_invalid_plan(edited(good, [&](fb::PlanT& p) { band(p).tiles += 1; }), "do not continue");
+  expect_invalid_plan(edited(good, [&](fb::PlanT& p) { p.nodes[0]->l3_bands.pop_back(); }),
+                      "l3_bands cover");
+  expect_invalid_plan(edited(good, [&](fb::PlanT& p) { p.nodes[0]->l3_bands.clear(); }),
+                      "has no l3_bands");
+  expect_invalid_plan(edited(good, [&](fb::PlanT& p) { p.tensors[0]->offset = 1u << 30; }),
+                      "outside L3");
+}
+
 }  // namespace
 }  // namespace wren::exec_test

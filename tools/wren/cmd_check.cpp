@@ -5,10 +5,13 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 
 #include "commands.h"
+#include "wren/backend/memory_placement.h"
+#include "wren/backend/target.h"
 #include "wren/base/error.h"
 #include "wren/frontend/import.h"
 #include "wren/ir/pass.h"
@@ -37,6 +40,29 @@ std::string status_text(const frontend::NodeStatus& s) {
   return {};
 }
 
+// On the default target: which activations L2 cannot hold (they live in L3,
+// their layers run in row bands), or why the network fits neither.
+void print_memory_line(const ir::Graph& g) {
+  const backend::Target target = backend::load_default_target();
+  try {
+    const backend::MemoryPlacement m = backend::place_memory(g, target);
+    std::string names;
+    int count = 0;
+    for (std::size_t t = 0; t < g.tensors.size(); ++t) {
+      if (!m.tensor_lives_in_l3(static_cast<int>(t))) continue;
+      names += (count++ ? ", " : "") + g.tensors[t].name;
+    }
+    if (count == 0) return;
+    fmt::print(
+        "memory: {} activations in L3 on {}: L2's {} usable bytes cannot hold them with every "
+        "weight in L3; their layers run in row bands: {}\n",
+        count, target.name, target.l2_usable_bytes(), names);
+  } catch (const Error& e) {
+    if (e.code() != ErrorCode::does_not_fit) throw;
+    fmt::print("memory: {}\n", e.what());
+  }
+}
+
 void run_check(const CheckOptions& o) {
   frontend::ImportOptions options;
   if (!o.dialect.empty()) options.dialect = ir::dialect_from_name(o.dialect);
@@ -61,7 +87,15 @@ void run_check(const CheckOptions& o) {
              report.dialect ? ir::dialect_name(*report.dialect) : "unknown", supported,
              report.nodes.size(), ops.size());
   if (!report.ok()) throw Error(ErrorCode::invalid_model, report.error);
-  if (hooks.after_pass) frontend::import_onnx(o.model, options, hooks);
+  // A model check accepts may still need more to import (float models:
+  // calibration data); the memory line is then left out.
+  std::optional<ir::Graph> graph;
+  try {
+    graph = frontend::import_onnx(o.model, options, hooks).graph;
+  } catch (const Error&) {
+    if (hooks.after_pass) throw;
+  }
+  if (graph) print_memory_line(*graph);
 }
 
 }  // namespace

@@ -297,8 +297,13 @@ std::unique_ptr<fb::PlanT> build_plan(const ir::Graph& g, const ir::OutputHeads&
     const uint64_t stall = rounded_cycles(std::max(0.0, l3_cycles[k] - previous));
     fb::NodeCyclesT& c = *plan->nodes[k]->cycles;
     c.total = rounded_cycles(node_cycles[k]) + stall;
-    c.bound = stall > 0 ? fb::Bound::l3
-                        : (c.dma_in + c.dma_out > c.compute ? fb::Bound::dma : fb::Bound::compute);
+    // Row bands stage L3 serially with their tiles: L3-bound when that time
+    // exceeds both compute and tile DMA.
+    uint64_t band_l3 = 0;
+    for (const auto& band : plan->nodes[k]->l3_bands) band_l3 += band->cycles;
+    const bool l3_bound = stall > 0 || band_l3 > std::max(c.compute, c.dma_in + c.dma_out);
+    c.bound = l3_bound ? fb::Bound::l3
+                       : (c.dma_in + c.dma_out > c.compute ? fb::Bound::dma : fb::Bound::compute);
     total += c.total;
   }
   WREN_ASSERT(total == rounded_cycles(network_cycles(node_cycles, l3_cycles)));

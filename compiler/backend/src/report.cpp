@@ -78,15 +78,31 @@ Report make_report(const fb::Plan& plan) {
         }
       }
       l.dma_l3_to_l2_bytes = transfers_bytes(node->l3_prefetch());
+      uint64_t band_cycles = 0;
+      if (const auto* bands = node->l3_bands()) {
+        l.bands = bands->size();
+        for (const fb::L3Band* b : *bands) {
+          l.dma_l3_to_l2_bytes += transfers_bytes(b->load());
+          l.dma_l2_to_l3_bytes += transfers_bytes(b->store());
+          band_cycles += b->cycles();
+        }
+      }
       if (const fb::NodeCycles* c = node->cycles()) {
         l.compute_cycles = c->compute();
         l.dma_cycles = c->dma_in() + c->dma_out();
-        l.l3_cycles = c->l3();
+        l.l3_cycles = c->l3() + band_cycles;
         l.cycles = c->total();
         l.bound = bound_name(c->bound());
       }
       l.mac_per_cycle = l.cycles ? static_cast<double>(l.macs) / static_cast<double>(l.cycles) : 0;
       r.layers.push_back(l);
+    }
+  }
+  if (plan.tensors()) {
+    for (const fb::Tensor* x : *plan.tensors()) {
+      if (x->level() != fb::MemLevel::l3) continue;
+      r.l3_tensors.push_back(
+          fmt::format("{} {} {} B", x->name() ? x->name()->str() : "", shape_text(x), x->bytes()));
     }
   }
   ReportTotals& t = r.total;
@@ -143,6 +159,17 @@ std::string format_report_table(const Report& r) {
       t.l1_peak_bytes, t.l2_peak_bytes, t.l3_bytes, t.weight_bytes, t.dma_l2_to_l1_bytes,
       t.dma_l1_to_l2_bytes, t.dma_l3_to_l2_bytes, t.tiles);
   s += calibration_line(r);
+  if (!r.l3_tensors.empty()) {
+    s += fmt::format(
+        "activations in L3 ({}): L2 cannot hold them with every weight in L3; their layers run "
+        "in row bands staged through L2:",
+        r.l3_tensors.size());
+    for (const std::string& x : r.l3_tensors) s += "\n  " + x;
+    s += "\n  layers in bands:";
+    for (const LayerReport& l : r.layers)
+      if (l.bands > 0) s += fmt::format(" {} ({} bands)", l.name, l.bands);
+    s += "\n";
+  }
   if (!r.post_nodes.empty()) {
     s += fmt::format("post nodes (default mode {}):\n", r.post_mode);
     for (const PostNodeSummary& n : r.post_nodes)
@@ -170,6 +197,8 @@ std::string format_report_json(const Report& r) {
                            {"dma_l2_to_l1_bytes", l.dma_l2_to_l1_bytes},
                            {"dma_l1_to_l2_bytes", l.dma_l1_to_l2_bytes},
                            {"dma_l3_to_l2_bytes", l.dma_l3_to_l2_bytes},
+                           {"dma_l2_to_l3_bytes", l.dma_l2_to_l3_bytes},
+                           {"bands", l.bands},
                            {"compute_cycles", l.compute_cycles},
                            {"dma_cycles", l.dma_cycles},
                            {"l3_cycles", l.l3_cycles},
@@ -194,6 +223,7 @@ std::string format_report_json(const Report& r) {
                 {"dma_l2_to_l1_bytes", t.dma_l2_to_l1_bytes},
                 {"dma_l1_to_l2_bytes", t.dma_l1_to_l2_bytes},
                 {"dma_l3_to_l2_bytes", t.dma_l3_to_l2_bytes}};
+  j["l3_tensors"] = r.l3_tensors;
   j["calibration"] = r.calibration;
   j["post_mode"] = r.post_mode;
   j["post_nodes"] = nlohmann::ordered_json::array();

@@ -23,7 +23,9 @@ struct LayerReport {
   std::string tile_shape;  // "rows x cols x out_chs / in_chs"
   uint64_t l1_bytes = 0;
   uint64_t dma_l2_to_l1_bytes = 0, dma_l1_to_l2_bytes = 0, dma_l3_to_l2_bytes = 0;
-  uint64_t compute_cycles = 0, dma_cycles = 0, l3_cycles = 0;
+  uint64_t dma_l2_to_l3_bytes = 0;                             // row bands' output rows to L3
+  uint64_t compute_cycles = 0, dma_cycles = 0, l3_cycles = 0;  // l3: prefetch + row bands
+  uint64_t bands = 0;   // row bands (an input or output in L3), 0: none
   uint64_t cycles = 0;  // the node's share of the network time
   std::string bound;    // compute | dma | l3
   double mac_per_cycle = 0;
@@ -46,6 +48,9 @@ struct Report {
   std::string calibration;
   std::string tiler;  // the policy that tiled the plan ("wren" for plans older than the field)
   std::vector<LayerReport> layers;
+  // Activations living in L3 ("name HxWxC N B"): L2 cannot hold them with
+  // every weight in L3 (memory_placement.h); their layers run in row bands.
+  std::vector<std::string> l3_tensors;
   ReportTotals total;
   std::string post_mode;                    // "" without post nodes
   std::vector<PostNodeSummary> post_nodes;  // perception chain, in order
