@@ -13,6 +13,7 @@
 #include "random_net.h"
 #include "wren/backend/l3_bands.h"
 #include "wren/backend/memory_placement.h"
+#include "wren/backend/report.h"
 #include "wren/base/error.h"
 
 namespace wren::exec_test {
@@ -90,6 +91,21 @@ TEST(L3Activations, BandsOfRandomNetsEqualReference) {
       ASSERT_EQ(r.layers.size(), expected.size());
       for (std::size_t i = 0; i < expected.size(); ++i)
         EXPECT_TRUE(same_layer(r.layers[i], expected[i])) << describe(o) << " layer " << i;
+      if (o.mode != ExecMode::emulate) continue;
+      // The emulated DMA moved what the report says, layer by layer.
+      const backend::Report report = backend::make_report(*loaded.plan());
+      for (std::size_t i = 0; i < report.layers.size(); ++i) {
+        const runtime::DmaCounters& c = r.counters[i].dma;
+        EXPECT_EQ(c.bytes(runtime::MemLevel::l3, runtime::MemLevel::l2),
+                  report.layers[i].dma_l3_to_l2_bytes)
+            << "layer " << i;
+        EXPECT_EQ(c.bytes(runtime::MemLevel::l2, runtime::MemLevel::l3),
+                  report.layers[i].dma_l2_to_l3_bytes)
+            << "layer " << i;
+        EXPECT_EQ(c.bytes(runtime::MemLevel::l2, runtime::MemLevel::l1),
+                  report.layers[i].dma_l2_to_l1_bytes)
+            << "layer " << i;
+      }
     }
   }
   EXPECT_GE(l3_nets, 10);

@@ -76,6 +76,16 @@ std::string placement_text(const ir::Graph& graph, const backend::MemoryPlacemen
                          : fmt::format("segment {} \"{}\" {} B in L2 at {}\n", i, graph.ops[i].name,
                                        l.bytes, l2);
   }
+  for (std::size_t t = 0; t < graph.tensors.size(); ++t) {
+    if (!memory.tensor_lives_in_l3(static_cast<int>(t))) continue;
+    s += fmt::format("tensor {} \"{}\" {} B in L3 at {}\n", t, graph.tensors[t].name,
+                     backend::tensor_bytes(graph.tensors[t]), memory.tensor_l3_offset[t]);
+  }
+  for (std::size_t i = 0; i < graph.ops.size(); ++i) {
+    if (memory.rows_per_band(static_cast<int>(i)) > 0)
+      s += fmt::format("layer {} \"{}\" in bands of {} output rows\n", i, graph.ops[i].name,
+                       memory.rows_per_band(static_cast<int>(i)));
+  }
   return s;
 }
 
@@ -91,6 +101,13 @@ std::string node_text(int index, const fb::NodeT& n) {
                      n.requant->shift, n.requant->lo, n.requant->hi);
   }
   for (const fb::DmaTransfer& d : n.l3_prefetch) s += transfer_text("  ", "l3-prefetch", d);
+  for (std::size_t b = 0; b < n.l3_bands.size(); ++b) {
+    const fb::L3BandT& band = *n.l3_bands[b];
+    s += fmt::format("  band {} tiles {}..{} l3 {} cycles\n", b, band.first_tile,
+                     band.first_tile + band.tiles - 1, band.cycles);
+    for (const fb::DmaTransfer& d : band.load) s += transfer_text("    ", "band-load", d);
+    for (const fb::DmaTransfer& d : band.store) s += transfer_text("    ", "band-store", d);
+  }
   if (n.cycles) {
     s += fmt::format("  cycles compute {} dma-in {} dma-out {} l3 {} total {} bound {}\n",
                      n.cycles->compute, n.cycles->dma_in, n.cycles->dma_out, n.cycles->l3,
