@@ -77,12 +77,14 @@ TEST(L3Activations, BandsOfRandomNetsEqualReference) {
     ++l3_nets;
     const ir::TensorData input = random_input(g.tensor(g.input), seed);
     const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
-    const int cores_choice[] = {1, 2, 3, 8};
+    const int cores_choice[] = {2, 3, 5, 7};
     const int cores = cores_choice[rng() % 4];
     SCOPED_TRACE(
         fmt::format("seed {} share {:.2f} budget {} cores {}", seed, share, budget, cores));
-    for (ExecOptions o : every_mode()) {
-      if (o.mode == ExecMode::emulate && o.cores == 8) o.cores = cores, o.host_threads = 2;
+    // Emulate on 1 and 8 cores, on a random core count, and fast mode.
+    std::vector<ExecOptions> modes = every_mode();
+    modes.push_back(ExecOptions{.mode = ExecMode::emulate, .cores = cores, .host_threads = 2});
+    for (ExecOptions o : modes) {
       o.checked = o.mode == ExecMode::emulate;
       o.keep_layer_outputs = true;
       o.dma_worker_min_bytes = seed % 2 == 0 ? 0 : runtime::DmaOptions::kWaitersOnly;
