@@ -7,4 +7,4 @@ wren_add_test(wren_nemo_ops_tests nemo_ops_test.cpp nemo_wide_add_test.cpp)
 target_link_libraries(wren_nemo_ops_tests PRIVATE wren_runtime wren_backend wren_frontend wren_evaluation wren_formats wren_ir onnx_proto protobuf::libprotobuf)
 # Activations in L3: layers in row bands on random networks with a small L2.
 wren_add_test(wren_l3_activation_tests l3_activation_test.cpp)
-target_link_libraries(wren_l3_activation_tests PRIVATE wren_runtime wren_backend wren_ir)
+target_link_libraries(wren_l3_activation_tests PRIVATE wren_runtime wren_backend wren_emitter wren_ir)

@@ -15,6 +15,7 @@
 #include "wren/backend/memory_placement.h"
 #include "wren/backend/report.h"
 #include "wren/base/error.h"
+#include "wren/emitter/emit.h"
 
 namespace wren::exec_test {
 namespace {
@@ -183,7 +184,6 @@ TEST(L3Activations, EveryBandEqualsItsRowsOfTheWholeLayer) {
 // A conv over 64x64x8 -> 64x64x8 with L2 for a third of it: input and
 // output in L3, the conv in bands.
 std::vector<uint8_t> banded_plan() {
-  RandomNetBuilder b(7);
   ir::Graph g;
   g.name = "banded";
   g.dialect = ir::Dialect::quantlab;
@@ -271,6 +271,21 @@ TEST(L3Activations, CorruptBandsAreOneLineErrors) {
                       "has no l3_bands");
   expect_invalid_plan(edited(good, [&](fb::PlanT& p) { p.tensors[0]->offset = 1u << 30; }),
                       "outside L3");
+}
+
+TEST(L3Activations, EmitRefusesRowBandsNamingTheNode) {
+  const std::vector<uint8_t> bytes = banded_plan();
+  const LoadedPlan plan = load_plan_bytes(bytes, "banded.wplan");
+  const runtime::Memories memories(runtime::plan_arena_sizes(plan));
+  const runtime::BoundPlan bound = runtime::bind_plan(plan, {}, memories);
+  try {
+    (void)emitter::emit_project(bound, {});
+    FAIL() << "emitted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::invalid_model) << e.what();
+    EXPECT_NE(std::string(e.what()).find("node 'conv'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("row bands"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
