@@ -43,6 +43,16 @@ uint64_t activation_peak(const ir::Graph& g) {
   return peak;
 }
 
+std::vector<uint8_t> compile_with(const ir::Graph& g, backend::Target target, bool dory) {
+  backend::Compilation c;
+  c.graph = &g;
+  c.tiler = dory ? backend::TilerPolicy::dory : backend::TilerPolicy::wren;
+  backend::apply_policy_settings(c.tiler, target);
+  c.target = &target;
+  backend::run_backend_passes(c);
+  return std::move(c.plan_bytes);
+}
+
 ir::Graph random_big_net(uint32_t seed) {
   // Larger maps than RandomNetBuilder's default so that bands have rows to split.
   return RandomNetBuilder(seed).build();
@@ -58,11 +68,13 @@ TEST(L3Activations, BandsOfRandomNetsEqualReference) {
     // A random share of the activation peak: some tensors must go to L3.
     double share = std::uniform_real_distribution<double>(0.35, 0.8)(rng);
     const uint32_t budget = std::uniform_int_distribution<uint32_t>(2000, 16000)(rng);
+    // Every third net with DORY's policy (its L2 -> L1 rules inside each band).
+    const bool dory = seed % 3 == 0;
     std::vector<uint8_t> plan;
     for (; share < 1.5 && plan.empty(); share *= 1.15) {
       const uint32_t l2 = static_cast<uint32_t>(static_cast<double>(peak) * share) / 8 * 8 + 64;
       try {
-        plan = backend::compile_graph(g, target_with_l2(l2, budget)).plan_bytes;
+        plan = compile_with(g, target_with_l2(l2, budget), dory);
       } catch (const Error& e) {
         if (e.code() != ErrorCode::does_not_fit) throw;
       }
@@ -80,8 +92,8 @@ TEST(L3Activations, BandsOfRandomNetsEqualReference) {
     const std::vector<ir::TensorData> expected = ir::run_reference(g, input);
     const int cores_choice[] = {2, 3, 5, 7};
     const int cores = cores_choice[rng() % 4];
-    SCOPED_TRACE(
-        fmt::format("seed {} share {:.2f} budget {} cores {}", seed, share, budget, cores));
+    SCOPED_TRACE(fmt::format("seed {} share {:.2f} budget {} cores {} tiler {}", seed, share,
+                             budget, cores, dory ? "dory" : "wren"));
     // Emulate on 1 and 8 cores, on a random core count, and fast mode.
     std::vector<ExecOptions> modes = every_mode();
     modes.push_back(ExecOptions{.mode = ExecMode::emulate, .cores = cores, .host_threads = 2});
