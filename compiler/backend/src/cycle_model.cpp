@@ -161,6 +161,24 @@ double transfer_cycles(const DmaCost& cost, const Transfer& t) {
          static_cast<double>(transfer_bytes(t)) / cost.bytes_per_cycle;
 }
 
+uint64_t transfer_commands(const Transfer& t) {
+  // The engine's 2-D stride and row length fields (15 bits; GAP8's mchan).
+  constexpr uint64_t k2dMax = 0x7FFF;
+  if (transfer_bytes(t) == 0) return 0;
+  const bool to_l1 = t.dst_level == MemLevel::l1;
+  const uint32_t l1_stride = to_l1 ? t.dst_stride_1 : t.src_stride_1;
+  const uint32_t l2_stride = to_l1 ? t.src_stride_1 : t.dst_stride_1;
+  const bool l1_dense = t.count_1 == 1 || l1_stride == t.inner_bytes;
+  const bool l2_dense = t.count_1 == 1 || l2_stride == t.inner_bytes;
+  const bool one_2d = l2_stride <= k2dMax && t.inner_bytes <= k2dMax;
+  const uint64_t per_step = l1_dense && (l2_dense || one_2d) ? 1 : t.count_1;
+  return per_step * t.count_2;
+}
+
+double transfer_issue_cycles(const DmaCost& cost, const Transfer& t) {
+  return static_cast<double>(transfer_commands(t)) * cost.command_cycles;
+}
+
 double conv2d_cycles(const Target& target, KernelId kernel, const kernels::Conv2dParams& p,
                      bool with_acc_in, int param_bits) {
   const KernelCost& c = target.cost;
@@ -217,12 +235,18 @@ double pool_cycles(const Target& target, const kernels::Pool2dParams& p, bool av
   const double per_element =
       average ? c.avgpool_cycles_per_window_element : c.pool_cycles_per_window_element;
   const double per_output = average ? c.avgpool_output_cycles : c.pool_output_cycles;
+  // A max pool's output pixel: its window set-up, then 4 channels at a time
+  // and the C % 4 left one by one.
+  const double per_pixel =
+      average ? 0
+              : c.pool_pixel_cycles + static_cast<double>(p.c % 4) * c.pool_leftover_channel_cycles;
   double slowest = 0;
   for (int core = 0; core < target.cores; ++core) {
     const kernels::Range rows = kernels::split_range(p.out_h, core, target.cores);
-    const double outputs = static_cast<double>(rows.size()) * p.out_w * p.c;
-    slowest = std::max(slowest,
-                       outputs * (static_cast<double>(p.k_h) * p.k_w * per_element + per_output));
+    const double pixels = static_cast<double>(rows.size()) * p.out_w;
+    slowest = std::max(
+        slowest, pixels * (per_pixel +
+                           p.c * (static_cast<double>(p.k_h) * p.k_w * per_element + per_output)));
   }
   return slowest + team_overhead(c);
 }
@@ -247,11 +271,8 @@ double conv2d_maxpool_cycles(const Target& target, const kernels::Conv2dMaxpoolP
 
 double add_cycles(const Target& target, const kernels::AddParams& p) {
   const KernelCost& c = target.cost;
-  // An extra output copy is a clip, a subtraction and a store: half of the
-  // six operations add_cycles_per_element counts.
-  constexpr double kCopyShareOfElement = 0.5;
   const double per_element_cycles =
-      c.add_cycles_per_element * (1 + kCopyShareOfElement * (p.out_copies - 1));
+      c.add_cycles_per_element + c.add_copy_cycles_per_element * (p.out_copies - 1);
   double slowest = 0;
   for (int core = 0; core < target.cores; ++core) {
     const kernels::Range px = kernels::split_range(p.pixels, core, target.cores);
@@ -281,14 +302,14 @@ double pipeline_cycles(std::span<const TileTime> tiles) {
   for (std::size_t i = 0; i < tiles.size(); ++i) {
     const double next_in = i + 1 < tiles.size() ? tiles[i + 1].dma_in : 0;
     const double prev_out = i > 0 ? tiles[i - 1].dma_out : 0;
-    total += std::max(tiles[i].compute, next_in + prev_out);
+    total += std::max(tiles[i].compute, next_in + prev_out) + tiles[i].issue;
   }
   return total + tiles.back().dma_out;
 }
 
 double serial_cycles(std::span<const TileTime> tiles) {
   double total = 0;
-  for (const TileTime& t : tiles) total += t.dma_in + t.compute + t.dma_out;
+  for (const TileTime& t : tiles) total += t.dma_in + t.compute + t.dma_out + t.issue;
   return total;
 }
 

@@ -71,6 +71,7 @@ DmaCost read_dma(const Reader& r, const std::string& prefix) {
   d.bytes_per_cycle = r.positive(prefix + ".bytes_per_cycle");
   d.setup_cycles = r.non_negative(prefix + ".setup_cycles");
   d.row_cycles = r.non_negative(prefix + ".row_cycles");
+  d.command_cycles = r.non_negative(prefix + ".command_cycles");
   return d;
 }
 
@@ -145,9 +146,12 @@ Target parse_target(const std::string& toml_text, const std::string& source) {
   c.depthwise_output_store_cycles = r.non_negative("cost.depthwise_output_store_cycles");
   c.pool_cycles_per_window_element = r.positive("cost.pool_cycles_per_window_element");
   c.pool_output_cycles = r.non_negative("cost.pool_output_cycles");
+  c.pool_pixel_cycles = r.non_negative("cost.pool_pixel_cycles");
+  c.pool_leftover_channel_cycles = r.non_negative("cost.pool_leftover_channel_cycles");
   c.avgpool_cycles_per_window_element = r.positive("cost.avgpool_cycles_per_window_element");
   c.avgpool_output_cycles = r.non_negative("cost.avgpool_output_cycles");
   c.add_cycles_per_element = r.positive("cost.add_cycles_per_element");
+  c.add_copy_cycles_per_element = r.non_negative("cost.add_copy_cycles_per_element");
   c.linear_step_cycles = r.positive("cost.linear_step_cycles");
   c.linear_output_cycles = r.non_negative("cost.linear_output_cycles");
   c.fork_cycles = r.non_negative("cost.fork_cycles");

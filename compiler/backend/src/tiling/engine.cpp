@@ -330,8 +330,14 @@ void TilingEngine::build_tiles(const Layout& l, bool keep, LayerTiling& result) 
           } else {
             time.compute = compute_cycles(site);
           }
-          for (const Transfer& t : tile.dma_in) time.dma_in += transfer_cycles(target_.l2_l1, t);
-          for (const Transfer& t : tile.dma_out) time.dma_out += transfer_cycles(target_.l2_l1, t);
+          for (const Transfer& t : tile.dma_in) {
+            time.dma_in += transfer_cycles(target_.l2_l1, t);
+            time.issue += transfer_issue_cycles(target_.l2_l1, t);
+          }
+          for (const Transfer& t : tile.dma_out) {
+            time.dma_out += transfer_cycles(target_.l2_l1, t);
+            time.issue += transfer_issue_cycles(target_.l2_l1, t);
+          }
           tile.time = time;
           times.push_back(time);
           result.compute_cycles += time.compute;

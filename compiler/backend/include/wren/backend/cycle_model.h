@@ -34,6 +34,15 @@ using plan::Transfer;
 // setup + (rows - 1) * row_cycles + bytes / bandwidth (a 1-D copy has one row).
 double transfer_cycles(const DmaCost& cost, const Transfer& t);
 
+// The L2 <-> L1 engine commands a transfer takes as the emitted network.c
+// issues them: per outer step one 2-D command when the L1 side is dense
+// (one 1-D command per row when the L2 stride or the row exceeds the
+// engine's 15-bit 2-D fields), else one 1-D command per row.
+uint64_t transfer_commands(const Transfer& t);
+
+// Core 0's time programming a transfer's commands (command_cycles each).
+double transfer_issue_cycles(const DmaCost& cost, const Transfer& t);
+
 // Compute cycles of one kernel call; `with_acc_in` adds reading partial sums;
 // `param_bits` (32 or 64) is the width of the requantization parameters
 // (ir::Op::requant_param_bits), which sets the cost of every 8-bit output.
@@ -65,11 +74,13 @@ struct TileTime {
   double compute = 0;
   double dma_in = 0;  // transfers issued for this tile (0 when its data is resident)
   double dma_out = 0;
+  double issue = 0;  // core 0 programming its transfers: serial with every compute
 };
 
 // Double-buffered pipeline over tiles in execution order, one DMA engine:
-//   dma_in[0] + sum_i max(compute[i], dma_in[i+1] + dma_out[i-1]) + dma_out[last].
-// A single tile is dma_in + compute + dma_out.
+//   dma_in[0] + sum_i max(compute[i], dma_in[i+1] + dma_out[i-1]) + dma_out[last]
+//   + sum_i issue[i].
+// A single tile is dma_in + compute + dma_out + issue.
 double pipeline_cycles(std::span<const TileTime> tiles);
 
 // Single-buffered tiles: every transfer waits for the previous compute.

@@ -16,6 +16,9 @@ struct DmaCost {
   double bytes_per_cycle = 0;  // sustained bandwidth
   double setup_cycles = 0;     // per transfer (programming, completion wait)
   double row_cycles = 0;       // per 1-D row of a 2-D/3-D transfer
+  // Cluster core 0 programming one engine command (transfer_commands()),
+  // between the forks: serial with the compute, not overlapped.
+  double command_cycles = 0;
 };
 
 // Coefficients of the kernel cost model (docs/cycle-model.md), in cluster
@@ -56,9 +59,13 @@ struct KernelCost {
   double depthwise_output_store_cycles = 0;  // per output byte, written back pixel-wise
   double pool_cycles_per_window_element = 0;
   double pool_output_cycles = 0;
+  double pool_pixel_cycles = 0;             // max pool: per output pixel (window clip, call)
+  double pool_leftover_channel_cycles = 0;  // max pool: more per channel of C % 4 (no 4-lane max)
   double avgpool_cycles_per_window_element = 0;  // byte-wise sums (no SIMD max)
   double avgpool_output_cycles = 0;
   double add_cycles_per_element = 0;
+  double add_copy_cycles_per_element =
+      0;                          // each output copy beyond the first (clip, subtract, store)
   double linear_step_cycles = 0;  // 4 MACs of one output
   double linear_output_cycles = 0;
   double fork_cycles = 0;     // team fork per kernel call
