@@ -32,6 +32,11 @@ class Reader {
   }
   double positive(std::string_view key) const { return number(key, 0, true); }
   double non_negative(std::string_view key) const { return number(key, 0, false); }
+  // A term later calibrations added: absent, `fallback` (what the model
+  // charged before it existed), so older target files keep their plans.
+  double non_negative_or(std::string_view key, double fallback) const {
+    return root_.at_path(key) ? non_negative(key) : fallback;
+  }
 
   // The range first: converting an out-of-range double is undefined.
   uint32_t bytes(std::string_view key, bool zero_allowed = false) const {
@@ -71,7 +76,7 @@ DmaCost read_dma(const Reader& r, const std::string& prefix) {
   d.bytes_per_cycle = r.positive(prefix + ".bytes_per_cycle");
   d.setup_cycles = r.non_negative(prefix + ".setup_cycles");
   d.row_cycles = r.non_negative(prefix + ".row_cycles");
-  d.command_cycles = r.non_negative(prefix + ".command_cycles");
+  d.command_cycles = r.non_negative_or(prefix + ".command_cycles", 0);
   return d;
 }
 
@@ -146,12 +151,14 @@ Target parse_target(const std::string& toml_text, const std::string& source) {
   c.depthwise_output_store_cycles = r.non_negative("cost.depthwise_output_store_cycles");
   c.pool_cycles_per_window_element = r.positive("cost.pool_cycles_per_window_element");
   c.pool_output_cycles = r.non_negative("cost.pool_output_cycles");
-  c.pool_pixel_cycles = r.non_negative("cost.pool_pixel_cycles");
-  c.pool_leftover_channel_cycles = r.non_negative("cost.pool_leftover_channel_cycles");
+  c.pool_pixel_cycles = r.non_negative_or("cost.pool_pixel_cycles", 0);
+  c.pool_leftover_channel_cycles = r.non_negative_or("cost.pool_leftover_channel_cycles", 0);
   c.avgpool_cycles_per_window_element = r.positive("cost.avgpool_cycles_per_window_element");
   c.avgpool_output_cycles = r.non_negative("cost.avgpool_output_cycles");
   c.add_cycles_per_element = r.positive("cost.add_cycles_per_element");
-  c.add_copy_cycles_per_element = r.non_negative("cost.add_copy_cycles_per_element");
+  // Absent: half an element (a clip, a subtraction and a store of its six operations).
+  c.add_copy_cycles_per_element =
+      r.non_negative_or("cost.add_copy_cycles_per_element", 0.5 * c.add_cycles_per_element);
   c.linear_step_cycles = r.positive("cost.linear_step_cycles");
   c.linear_output_cycles = r.non_negative("cost.linear_output_cycles");
   c.fork_cycles = r.non_negative("cost.fork_cycles");
