@@ -26,11 +26,11 @@ struct MeasuredPlan {
   const char* tiler;     // wren compile --tiler
   const char* measured;  // models/targets/measured/*.txt
   // A layer the model is known to miss, shown but not bounded (the table
-  // says why): DORY's max pool tiles of 31 + 1 channels run kernels.c's
-  // per-pixel byte path, which the model's per-output pool cost lacks.
+  // says why); "" when none.
   const char* gap_layer;
-  // A layer of a check plan a coefficient was set by hand on (a fit row).
-  const char* fit_layer;
+  // Layers of a check plan a coefficient was fitted on (fit rows), each
+  // between spaces.
+  const char* fit_layers;
   // More wren compile options: --saturate-residuals for plans measured
   // before NEMO's unclipped sums were kept as channel copies (DORY's 8-bit
   // deployment, byte-identical to those plans).
@@ -39,17 +39,16 @@ struct MeasuredPlan {
 
 constexpr MeasuredPlan kPlans[] = {
     {"fit", "nemo-dronet, DORY tiler", "models/nemo-dronet.toml", "dory",
-     "models/targets/measured/nemo-dronet-dory-tiler-gvsoc.txt", "MaxPool_12", "",
-     "--saturate-residuals"},
+     "models/targets/measured/nemo-dronet-dory-tiler-gvsoc.txt", "", "", "--saturate-residuals"},
     {"check", "quantlab-dronet-v3, DORY tiler", "models/quantlab-dronet-v3.toml", "dory",
-     "models/targets/measured/quantlab-dronet-v3-dory-tiler-gvsoc.txt", "MaxPool_7", "", ""},
+     "models/targets/measured/quantlab-dronet-v3-dory-tiler-gvsoc.txt", "", "", ""},
     {"check", "nemo-dronet saturating, wren tiler", "models/nemo-dronet.toml", "wren",
-     "models/targets/measured/nemo-dronet-saturating-wren-c-gvsoc.txt", "", "MaxPool_12",
+     "models/targets/measured/nemo-dronet-saturating-wren-c-gvsoc.txt", "", " MaxPool_12 Add_53 ",
      "--saturate-residuals"},
     {"check", "quantlab-dronet-v3, wren tiler", "models/quantlab-dronet-v3.toml", "wren",
      "models/targets/measured/quantlab-dronet-v3-wren-c-gvsoc.txt", "", "", ""},
     {"check", "nemo-dronet, wren tiler", "models/nemo-dronet.toml", "wren",
-     "models/targets/measured/nemo-dronet-wren-c-gvsoc.txt", "Conv_57", "", ""},
+     "models/targets/measured/nemo-dronet-wren-c-gvsoc.txt", "", " MaxPool_12 Add_53 ", ""},
 };
 
 struct LayerRow {
@@ -120,7 +119,8 @@ TEST(GvsocCalibration, WrenCCostTableMatchesEveryMeasuredLayer) {
       const double error = (static_cast<double>(l.model) - static_cast<double>(l.measured)) /
                            static_cast<double>(l.measured);
       const bool gap = l.name == p.gap_layer;
-      const char* set = gap ? "gap" : (l.name == p.fit_layer ? "fit" : p.set);
+      const bool fit = std::string(p.fit_layers).find(" " + l.name + " ") != std::string::npos;
+      const char* set = gap ? "gap" : (fit ? "fit" : p.set);
       const std::string expected =
           fmt::format("| {} | {} | {} | {} | {:.1f}% | {} | {} | {:+.1f}% |", set, p.label, l.index,
                       l.name, share * 100, l.measured, l.model, error * 100);
