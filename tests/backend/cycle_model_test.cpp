@@ -25,6 +25,42 @@ TEST(CycleModel, TransferCostIsSetupRowsAndBandwidth) {
   EXPECT_DOUBLE_EQ(transfer_cycles(cost, cube), 10 + 11 * 2 + 1200 / 8.0);
 }
 
+// network.c's commands: one 2-D command per outer step when L1 is dense,
+// one 1-D command per row when it is not or when the L2 stride exceeds the
+// engine's 15-bit 2-D field.
+TEST(CycleModel, TransferCommandsAreTheEmittedEngineCommands) {
+  Transfer flat;
+  flat.inner_bytes = 800;
+  EXPECT_EQ(transfer_commands(flat), 1u);
+  Transfer slices;  // 16 of 64 channels of 25 rows x 5 pixels into dense L1
+  slices.src_level = MemLevel::l2, slices.dst_level = MemLevel::l1;
+  slices.inner_bytes = 16;
+  slices.count_1 = 5, slices.src_stride_1 = 64, slices.dst_stride_1 = 16;
+  slices.count_2 = 25, slices.src_stride_2 = 1600, slices.dst_stride_2 = 80;
+  EXPECT_EQ(transfer_commands(slices), 25u);
+  Transfer wide = slices;
+  wide.src_stride_1 = 0x8000;
+  EXPECT_EQ(transfer_commands(wide), 125u);
+  Transfer scattered = slices;  // out of L1 into rows L1 does not hold densely
+  scattered.src_level = MemLevel::l1, scattered.dst_level = MemLevel::l2;
+  scattered.src_stride_1 = 32, scattered.dst_stride_1 = 64;
+  EXPECT_EQ(transfer_commands(scattered), 125u);
+  Transfer empty = slices;
+  empty.inner_bytes = 0;
+  EXPECT_EQ(transfer_commands(empty), 0u);
+  DmaCost cost{8.0, 10.0, 2.0};
+  cost.command_cycles = 250;
+  EXPECT_DOUBLE_EQ(transfer_issue_cycles(cost, slices), 25 * 250.0);
+}
+
+TEST(CycleModel, CommandIssueIsSerialWithCompute) {
+  TileTime t{100, 30, 20};
+  t.issue = 7;
+  const std::vector<TileTime> tiles(3, t);
+  EXPECT_DOUBLE_EQ(pipeline_cycles(tiles), 30 + 3 * (100 + 7) + 20);
+  EXPECT_DOUBLE_EQ(serial_cycles(tiles), 3 * (100 + 30 + 20 + 7));
+}
+
 TEST(CycleModel, PipelineOverlapsTransfersWithCompute) {
   // Compute-bound: only the first load and the last store are exposed.
   const std::vector<TileTime> compute_bound(3, TileTime{100, 30, 20});

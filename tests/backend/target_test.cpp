@@ -55,6 +55,22 @@ TEST(Target, MissingKeyNamesFileAndKey) {
   }
 }
 
+// Terms added after gap8.toml was fitted default to what the model charged
+// before them, so the default target (and its plans) need not name them.
+TEST(Target, LaterTermsDefaultToTheEarlierModel) {
+  const Target t = load_default_target();
+  EXPECT_DOUBLE_EQ(t.l2_l1.command_cycles, 0);
+  EXPECT_DOUBLE_EQ(t.cost.pool_pixel_cycles, 0);
+  EXPECT_DOUBLE_EQ(t.cost.pool_leftover_channel_cycles, 0);
+  EXPECT_DOUBLE_EQ(t.cost.add_copy_cycles_per_element, 0.5 * t.cost.add_cycles_per_element);
+  const std::string text =
+      with_line(default_text(), "row_cycles", "row_cycles = 4\ncommand_cycles = 250");
+  EXPECT_DOUBLE_EQ(parse_target(text, "t.toml").l2_l1.command_cycles, 250);
+  const std::string negative =
+      with_line(default_text(), "row_cycles", "row_cycles = 4\ncommand_cycles = -1");
+  EXPECT_THROW(parse_target(negative, "t.toml"), Error);
+}
+
 TEST(Target, RejectsBadValues) {
   const auto code_of = [](const std::string& text) {
     try {
