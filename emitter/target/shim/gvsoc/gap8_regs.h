@@ -82,4 +82,35 @@
 #define GAP8_PCER_IMISS (1u << 4)
 #define GAP8_PCER_TCDM_CONT (1u << 15)
 
+/* The uDMA (udma/udma_v2.h, chips/gap/memory_map.h ARCHI_UDMA_OFFSET,
+ * chips/gap/properties.h ARCHI_UDMA_HYPER_ID): peripheral p's registers at
+ * GAP8_UDMA + 128 p, its RX channel at +0x00, TX at +0x10 (SADDR: the L2
+ * address, SIZE: bytes, CFG: bit 4 writes start a transfer, reads "a
+ * transfer is pending or running" in GVSoC's udma_v2_impl.cpp), its own
+ * registers from +0x20. The clock-gating register enables peripheral p
+ * with bit p. */
+#define GAP8_UDMA 0x1A102000u
+#define GAP8_UDMA_CG (GAP8_UDMA + 0x780u) /* UDMA_CONF_OFFSET + UDMA_CONF_CG_OFFSET */
+#define GAP8_UDMA_HYPER_ID 3u
+#define GAP8_UDMA_HYPER (GAP8_UDMA + (GAP8_UDMA_HYPER_ID << 7))
+#define GAP8_UDMA_RX 0x00u
+#define GAP8_UDMA_TX 0x10u
+#define GAP8_UDMA_SADDR 0x0u
+#define GAP8_UDMA_SIZE 0x4u
+#define GAP8_UDMA_CFG 0x8u
+#define GAP8_UDMA_CFG_EN (1u << 4)    /* UDMA_CHANNEL_CFG_EN; 8-bit, not continuous */
+#define GAP8_UDMA_CFG_CLEAR (1u << 5) /* UDMA_CHANNEL_CFG_CLEAR */
+
+/* The HyperBus interface (archi/udma/hyper/udma_hyper_v1.h): EXT_ADDR is
+ * the external address of the next transfer; MEM_CFG3 bit 3 (CRT0)
+ * selects the device's register space instead of its memory; MEM_CFG4
+ * bits 0-7 (MBR1) are the flash's base address >> 24 (REG_MBR1 =
+ * 0x01000000): addresses below it select chip select 0, which is the
+ * AI-deck's HyperRAM (GVSoC's ai_deck.json: board/devices/ram/cs 0). */
+#define GAP8_HYPER_EXT_ADDR (GAP8_UDMA_HYPER + 0x20u)
+#define GAP8_HYPER_MEM_CFG3 (GAP8_UDMA_HYPER + 0x34u)
+#define GAP8_HYPER_MEM_CFG4 (GAP8_UDMA_HYPER + 0x38u)
+#define GAP8_HYPER_MBR1 0x01000000u
+#define GAP8_HYPER_RAM_BYTES 0x00800000u /* 8 MB: the AI-deck's S27KS0641 */
+
 #endif

@@ -35,7 +35,7 @@ ifeq ($(XPULP),2)
 endif
 GV_LDFLAGS = -nostdlib -nostartfiles -T shim/gvsoc/gvsoc.ld -Wl,--no-warn-rwx-segments -Wl,--gc-sections \
   -L$(PICOLIBC)/lib/$(RV_MULTI) -lc -lgcc
-GV_COMMON = kernels.c print.c shim/gvsoc/pmsis_gvsoc.c shim/gvsoc/dma_gvsoc.c
+GV_COMMON = kernels.c print.c shim/gvsoc/pmsis_gvsoc.c shim/gvsoc/dma_gvsoc.c shim/gvsoc/hyper_gvsoc.c
 GV_COMMON_OBJS = $(patsubst %.c,$(GV_ROOT)/common/%.o,$(GV_COMMON)) $(GV_ROOT)/common/crt0_gvsoc.o
 NUM_LAYERS = $(shell sed -n 's/^\#define WREN_NUM_LAYERS \([0-9]*\).*/\1/p' net_config.h)
 L3_BYTES = $(shell sed -n 's/^\#define WREN_L3_BYTES \([0-9]*\).*/\1/p' net_config.h)
@@ -95,8 +95,6 @@ run-gvsoc run-gvsoc-layers:
 	@echo "skipped: GVSOC_SDK is not set (a gap_sdk tree with GVSoC built: docs/gvsoc.md)"
 else
 run-gvsoc: $(GV_ELF)
-	@if [ -z "$(LAYER)" ] && [ "$(L3_BYTES)" != "0" ]; then \
-	  echo "error: the plan stages $(L3_BYTES) B of weights from L3, which this build does not drive: make run-gvsoc-layers (or LAYER=i)"; false; fi
 	bash shim/gvsoc/run_gvsoc.sh $(GV_ELF)
 
 # Every layer alone; the per-layer lines of all runs, then their total.

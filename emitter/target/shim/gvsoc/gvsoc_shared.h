@@ -43,4 +43,9 @@ extern uint8_t wren_gvsoc_l2_area[];
 void wren_gvsoc_dma_init(void);
 void wren_gvsoc_counters_start(void);
 
+/* The HyperRAM (hyper_gvsoc.c): opened by the FC, which also drives the
+ * cluster's reads while it waits for the cluster. */
+void wren_gvsoc_hyper_open(void);
+void wren_gvsoc_hyper_service(void);
+
 #endif

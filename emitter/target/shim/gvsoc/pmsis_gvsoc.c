@@ -75,9 +75,11 @@ int pi_cluster_send_task_to_cl(struct pi_device* device, struct pi_cluster_task*
   WREN_GVSOC_FENCE();
   mailbox.sent = ticket;
   if (!cluster_booted) boot_cores(), cluster_booted = 1;
+  /* The FC drives the cluster's L3 reads while it waits (hyper_gvsoc.c). */
   while (mailbox.done != ticket) {
     int i;
-    for (i = 0; i < 64; ++i) __asm__ volatile("nop");
+    wren_gvsoc_hyper_service();
+    for (i = 0; i < 16; ++i) __asm__ volatile("nop");
   }
   WREN_GVSOC_FENCE();
   return 0;
@@ -175,34 +177,4 @@ void* pi_cl_l1_malloc(struct pi_device* device, uint32_t size) {
 
 void pi_cl_l1_free(struct pi_device* device, void* chunk, uint32_t size) {
   (void)device, (void)chunk, (void)size;
-}
-
-/* ---- external RAM: not driven (no uDMA/HyperRAM code) ------------------- */
-
-static void no_l3(void) {
-  wren_port_write(
-      "error: the GVSoC build has no L3 (HyperRAM) driver: run the layers alone "
-      "(make run-gvsoc LAYER=i)\n");
-  wren_port_exit(2);
-}
-
-void pi_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size) {
-  (void)device, (void)pi_ram_addr, (void)data, (void)size;
-  no_l3();
-}
-
-void pi_cl_ram_read(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
-                    pi_cl_ram_req_t* req) {
-  (void)device, (void)pi_ram_addr, (void)addr, (void)size, (void)req;
-  no_l3();
-}
-
-void pi_cl_ram_read_2d(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
-                       uint32_t stride, uint32_t length, pi_cl_ram_req_t* req) {
-  (void)device, (void)pi_ram_addr, (void)addr, (void)size, (void)stride, (void)length, (void)req;
-  no_l3();
-}
-
-void pi_cl_ram_read_wait(pi_cl_ram_req_t* req) {
-  (void)req;
 }

@@ -1,6 +1,6 @@
 /* The GVSoC GAP8 port: cluster core 0's cycle counter, the FC's stdout
  * peripheral, the end of the run through the SoC's core-status register,
- * and no L3 (see pmsis_gvsoc.c). */
+ * and the L3 (HyperRAM: hyper_gvsoc.c). */
 #include "gap8_regs.h"
 #include "gvsoc_shared.h"
 #include "pmsis.h"
@@ -49,7 +49,8 @@ void wren_port_exit(int code) {
   }
 }
 
-/* Preloaded L2 needs no L3; a whole-network run has none to offer. */
+/* Preloaded L2 needs no L3 (a per-layer run); a whole-network run gets the
+ * HyperRAM from address 0 (hyper_gvsoc.c). */
 int wren_port_l3_open(struct pi_device* ram, uint32_t bytes, uint32_t* base) {
   ram->config = 0;
   ram->data = 0;
@@ -58,6 +59,8 @@ int wren_port_l3_open(struct pi_device* ram, uint32_t bytes, uint32_t* base) {
   (void)bytes;
   return 0;
 #else
-  return bytes == 0 ? 0 : -1;
+  if (bytes > GAP8_HYPER_RAM_BYTES) return -1;
+  wren_gvsoc_hyper_open();
+  return 0;
 #endif
 }
