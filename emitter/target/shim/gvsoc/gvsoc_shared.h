@@ -47,5 +47,6 @@ void wren_gvsoc_counters_start(void);
  * cluster's reads while it waits for the cluster. */
 void wren_gvsoc_hyper_open(void);
 void wren_gvsoc_hyper_service(void);
+int wren_gvsoc_hyper_is_open(void);
 
 #endif

@@ -21,7 +21,7 @@ static volatile struct {
 /* The FC's side: the read in progress, and whether a transfer runs. */
 static struct {
   uint32_t started;
-  int running;
+  int open, running;
   wren_hyper_read_t current;
 } fc;
 
@@ -45,7 +45,11 @@ void wren_gvsoc_hyper_open(void) {
   GAP8_REG(GAP8_HYPER_MEM_CFG4) = GAP8_HYPER_MBR1 >> 24; /* RAM: chip select 0 */
   GAP8_REG(GAP8_HYPER_MEM_CFG3) = 0;                     /* memory, not registers */
   queue.posted = queue.completed = 0;
-  fc.started = 0, fc.running = 0;
+  fc.started = 0, fc.running = 0, fc.open = 1;
+}
+
+int wren_gvsoc_hyper_is_open(void) {
+  return fc.open;
 }
 
 /* Called by the FC while it waits for the cluster: finishes the running

@@ -70,16 +70,18 @@ static void boot_cores(void) {
 
 int pi_cluster_send_task_to_cl(struct pi_device* device, struct pi_cluster_task* task) {
   const uint32_t ticket = mailbox.sent + 1;
+  /* The FC drives the cluster's L3 reads while it waits (hyper_gvsoc.c);
+   * without L3 the loop stays as light as the per-layer numbers had it. */
+  const int serve_l3 = wren_gvsoc_hyper_is_open();
   (void)device;
   mailbox.task = task;
   WREN_GVSOC_FENCE();
   mailbox.sent = ticket;
   if (!cluster_booted) boot_cores(), cluster_booted = 1;
-  /* The FC drives the cluster's L3 reads while it waits (hyper_gvsoc.c). */
   while (mailbox.done != ticket) {
     int i;
-    wren_gvsoc_hyper_service();
-    for (i = 0; i < 16; ++i) __asm__ volatile("nop");
+    if (serve_l3) wren_gvsoc_hyper_service();
+    for (i = 0; i < 64; ++i) __asm__ volatile("nop");
   }
   WREN_GVSOC_FENCE();
   return 0;
