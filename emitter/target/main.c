@@ -145,7 +145,9 @@ int WREN_APP_MAIN(void) {
   app.l2 = (uint8_t*)pi_l2_malloc(WREN_L2_BYTES);
   if (app.l2 == NULL) fail("cannot allocate the L2 data area");
   if (wren_port_l3_open(&ram, WREN_L3_BYTES, &app.l3_base)) fail("cannot open the L3 RAM");
-#ifndef WREN_L2_PRELOADED
+#if defined(WREN_PORT_LOADS_L2)
+  if (wren_port_load_l2(app.l2, &ram, app.l3_base)) fail("cannot load the weights and the input");
+#elif !defined(WREN_L2_PRELOADED)
   if (wren_load_constants(app.l2, &ram, app.l3_base)) fail("cannot load the weights");
   memcpy(app.l2 + WREN_INPUT_OFFSET, wren_input, WREN_INPUT_BYTES);
 #endif

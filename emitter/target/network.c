@@ -191,11 +191,18 @@ void wren_network_run(uint8_t* l1, uint8_t* l2, struct pi_device* ram, uint32_t 
   staging.issued = staging.completed = 0;
 #ifndef WREN_L2_PRELOADED
   /* Nothing runs before the first layer's weights are in L2. */
+#ifdef WREN_ROWS_WINDOW
+  wren_rows_window_load(ram, l3_base, 0);
+#endif
   ram_stage(&staging, l2, &wren_layers[0]);
   ram_wait_all(&staging);
 #endif
   for (li = WREN_LAYER_FIRST; li < WREN_LAYER_END; ++li) {
     uint64_t start;
+#ifdef WREN_ROWS_WINDOW
+    /* Between layers, nothing in flight: not part of any layer's cycles. */
+    wren_rows_window_load(ram, l3_base, li);
+#endif
 #ifdef WREN_SNAPSHOT
     wren_snapshot_before_layer(li, l2);
 #endif

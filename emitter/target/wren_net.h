@@ -169,6 +169,21 @@ typedef void (*wren_layer_hook_t)(int layer, const uint8_t* l2, void* arg);
 #define WREN_KEEP_ROWS(layer) ((layer) == (WREN_LAYER_ONLY))
 #define WREN_TILE(i) (&wren_tiles[(i)-wren_row_bases[WREN_LAYER_ONLY].tile])
 #define WREN_TRANSFER(i) (&wren_transfers[(i)-wren_row_bases[WREN_LAYER_ONLY].transfer])
+#elif defined(WREN_ROWS_WINDOW)
+/* A whole-network build whose program and plan do not fit L2 together
+ * (GVSoC, PULP-Dronet: shim/gvsoc/rows_gvsoc.c) keeps the rows in L3 and,
+ * between layers, only layer i's tile rows and the transfer rows of layers
+ * i and i + 1 (its staging rows) in an L2 window. */
+typedef struct {
+  uint32_t tile_base, transfer_base;
+  wren_tile_t* tiles;
+  wren_transfer_t* transfers;
+} wren_rows_window_t;
+extern wren_rows_window_t wren_rows_window;
+void wren_rows_window_load(struct pi_device* ram, uint32_t l3_base, int layer);
+#define WREN_KEEP_ROWS(layer) 1
+#define WREN_TILE(i) (&wren_rows_window.tiles[(i)-wren_rows_window.tile_base])
+#define WREN_TRANSFER(i) (&wren_rows_window.transfers[(i)-wren_rows_window.transfer_base])
 #else
 #define WREN_KEEP_ROWS(layer) 1
 #define WREN_TILE(i) (&wren_tiles[i])

@@ -23,4 +23,9 @@ void wren_port_exit(int code);
  * the address of its first byte for pi_cl_ram_read. 0 on success. */
 int wren_port_l3_open(struct pi_device* ram, uint32_t bytes, uint32_t* base);
 
+/* With WREN_PORT_LOADS_L2 (a build whose weights and input do not travel
+ * in the program: shim/gvsoc/flash_gvsoc.c), the port puts the constants
+ * and the input into L2 and the L3 image into the RAM. 0 on success. */
+int wren_port_load_l2(uint8_t* l2, struct pi_device* ram, uint32_t l3_base);
+
 #endif

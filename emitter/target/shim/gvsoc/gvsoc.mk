@@ -43,12 +43,25 @@ GV_COMMON_OBJS = $(patsubst %.c,$(GV_ROOT)/common/%.o,$(GV_COMMON)) $(GV_ROOT)/c
 NUM_LAYERS = $(shell sed -n 's/^\#define WREN_NUM_LAYERS \([0-9]*\).*/\1/p' net_config.h)
 L3_BYTES = $(shell sed -n 's/^\#define WREN_L3_BYTES \([0-9]*\).*/\1/p' net_config.h)
 
-ifeq ($(LAYER),)
+ifeq ($(LAYER)$(L3_BYTES),0)
   GV_VARIANT = $(GV_ROOT)/net$(VARIANT)
   GV_DEFS = $(MAIN_FLAGS)
   GV_OWN = main.c network.c network_data.c constants.c weights.c input.c post.c post_config.c \
     shim/gvsoc/l2_area_bss.c shim/gvsoc/port_gvsoc.c
   GV_OWN_OBJS = $(patsubst %.c,$(GV_VARIANT)/%.o,$(GV_OWN))
+else ifeq ($(LAYER),)
+  # Staging from L3: the weights and the input come from flash (readfs:
+  # the host build's l3.bin and l2-initial.bin, flash_gvsoc.c), the area
+  # is sized to what the plan touches (l2-used), and the HyperRAM is real.
+  # The plan's rows wait in the HyperRAM too (rows_gvsoc.c).
+  GV_VARIANT = $(GV_ROOT)/net-l3$(VARIANT)
+  GV_DEFS = $(MAIN_FLAGS) -DWREN_PORT_LOADS_L2 -DWREN_ROWS_WINDOW
+  GV_L3_OWN = main.c network.c network_data.c post.c post_config.c shim/gvsoc/port_gvsoc.c \
+    shim/gvsoc/l2_area_bss.c shim/gvsoc/flash_gvsoc.c shim/gvsoc/rows_gvsoc.c
+  GV_L3_OBJS = $(patsubst %.c,$(GV_VARIANT)/%.o,$(GV_L3_OWN))
+  GV_OWN_OBJS = $(GV_L3_OBJS)
+  GV_READFS = build/gvsoc/l2/l3.bin build/gvsoc/l2/l2-initial.bin $(GV_VARIANT)/tiles.bin \
+    $(GV_VARIANT)/transfers.bin
 else
   GV_VARIANT = $(GV_ROOT)/layer$(LAYER)$(VARIANT)
   GV_DEFS = $(MAIN_FLAGS) -DWREN_LAYER_ONLY=$(LAYER) -DWREN_L2_PRELOADED
@@ -67,6 +80,16 @@ $(GV_ROOT)/common/crt0_gvsoc.o: shim/gvsoc/crt0_gvsoc.S
 $(GV_VARIANT)/%.o: %.c $(HEADERS) $(wildcard shim/gvsoc/*.h)
 	@mkdir -p $(@D)
 	$(RV_CC) $(GV_CFLAGS) $(GV_DEFS) -c $< -o $@
+ifneq ($(GV_L3_OBJS),)
+# The sizes the host build measured (gvsoc_l3_build.h); the rows as the
+# RV32 compiler laid them out, for the flash.
+$(GV_L3_OBJS): $(GV_VARIANT)/%.o: %.c build/gvsoc/l2/.done $(HEADERS) $(wildcard shim/gvsoc/*.h)
+	@mkdir -p $(@D)
+	$(RV_CC) $(GV_CFLAGS) $(GV_DEFS) -include build/gvsoc/l2/gvsoc_l3_build.h -c $< -o $@
+$(GV_VARIANT)/tiles.bin $(GV_VARIANT)/transfers.bin: $(GV_VARIANT)/%.bin: $(GV_VARIANT)/network_data.o
+	riscv64-unknown-elf-objcopy -O binary -j .rodata.wren_$* $< $@
+build/gvsoc/l2/l3.bin build/gvsoc/l2/l2-initial.bin: build/gvsoc/l2/.done ;
+endif
 $(GV_VARIANT)/l2_area.o: shim/gvsoc/l2_area.S build/gvsoc/l2/.done
 	@mkdir -p $(@D)
 	$(RV_CC) $(GV_CFLAGS) '-DWREN_L2_IMAGE="$(GV_IMAGE)"' \
@@ -97,8 +120,8 @@ ifeq ($(GVSOC_SDK),)
 run-gvsoc run-gvsoc-layers:
 	@echo "skipped: GVSOC_SDK is not set (a gap_sdk tree with GVSoC built: docs/gvsoc.md)"
 else
-run-gvsoc: $(GV_ELF)
-	bash shim/gvsoc/run_gvsoc.sh $(GV_ELF)
+run-gvsoc: $(GV_ELF) $(GV_READFS)
+	bash shim/gvsoc/run_gvsoc.sh $(GV_ELF) $(GV_READFS)
 
 # Every layer alone; the per-layer lines of all runs, then their total.
 run-gvsoc-layers:

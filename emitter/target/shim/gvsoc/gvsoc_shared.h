@@ -39,6 +39,9 @@ _Static_assert(WREN_GVSOC_L1_SHARED + sizeof(wren_gvsoc_l1_t) <=
 /* The plan's L2 data area (zeros in .bss, or l2_area.S: the state before
  * the layer of a per-layer run). */
 extern uint8_t wren_gvsoc_l2_area[];
+#ifndef WREN_GVSOC_L2_AREA_BYTES
+#define WREN_GVSOC_L2_AREA_BYTES WREN_L2_BYTES
+#endif
 
 void wren_gvsoc_dma_init(void);
 void wren_gvsoc_counters_start(void);
@@ -48,5 +51,8 @@ void wren_gvsoc_counters_start(void);
 void wren_gvsoc_hyper_open(void);
 void wren_gvsoc_hyper_service(void);
 int wren_gvsoc_hyper_is_open(void);
+/* A blocking uDMA copy between L2 and the HyperBus address ext (the RAM
+ * below GAP8_HYPER_MBR1, the flash from it), by the FC. */
+void wren_gvsoc_hyper_copy(int to_device, uint32_t ext, void* l2, uint32_t bytes);
 
 #endif

@@ -77,16 +77,21 @@ void wren_gvsoc_hyper_service(void) {
   }
 }
 
-/* The FC's writes (the weights at start-up): one transfer at a time. */
-void pi_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size) {
-  wren_hyper_read_t w = {pi_ram_addr, (uint32_t)(uintptr_t)data, size, size, size, 0};
+/* A blocking copy by the FC (start-up: flash reads, HyperRAM writes). */
+void wren_gvsoc_hyper_copy(int to_device, uint32_t ext, void* l2, uint32_t bytes) {
+  const uint32_t which = to_device ? GAP8_UDMA_TX : GAP8_UDMA_RX;
+  wren_hyper_read_t w = {ext, (uint32_t)(uintptr_t)l2, bytes, bytes, bytes, 0};
   wren_hyper_chunk_t c;
-  (void)device;
   while (wren_hyper_next_chunk(&w, &c)) {
-    start_transfer(GAP8_UDMA_TX, c.ext, c.loc, c.bytes);
-    while (channel_busy(GAP8_UDMA_TX)) {
+    start_transfer(which, c.ext, c.loc, c.bytes);
+    while (channel_busy(which)) {
     }
   }
+}
+
+void pi_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size) {
+  (void)device;
+  wren_gvsoc_hyper_copy(1, pi_ram_addr, data, size);
 }
 
 static void post(uint32_t ext, void* addr, uint32_t size, uint32_t stride, uint32_t length,

@@ -59,7 +59,7 @@ int wren_port_l3_open(struct pi_device* ram, uint32_t bytes, uint32_t* base) {
   (void)bytes;
   return 0;
 #else
-  if (bytes > GAP8_HYPER_RAM_BYTES) return -1;
+  if (bytes > GAP8_HYPER_RAM_BYTES / 2) return -1; /* the rows window's tables follow */
   wren_gvsoc_hyper_open();
   return 0;
 #endif
