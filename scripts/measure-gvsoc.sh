@@ -9,6 +9,8 @@
 # build/ (or WREN=path). GAP_SDK_COMMIT names the gap_sdk snapshot GVSoC was
 # built from. XPULP=0 measures the plain C kernels. COMPILE_ARGS adds wren
 # compile options (e.g. "--tiler dory", "--target models/targets/gap8-wren-c.toml").
+# WHOLE=1 runs the whole network instead (make run-gvsoc DUMP=1: weights
+# staged from the HyperRAM as the plan says, docs/gvsoc.md "L3").
 # Exit 0: every layer bit-exact; 8: a layer differs; 2: usage; 3: no GVSoC.
 set -euo pipefail
 [ $# -ge 3 ] || { echo "usage: $0 MANIFEST INPUT OUT [XPULP=1|0]" >&2; exit 2; }
@@ -23,7 +25,8 @@ trap 'rm -rf "$work"' EXIT
 (cd "$repo" && "$wren" compile --manifest "$manifest" ${COMPILE_ARGS:-} -o "$work/plan.wplan" > "$work/compile.txt")
 "$wren" emit "$work/plan.wplan" -o "$work/app" --input "$input" > /dev/null
 "$wren" run "$work/plan.wplan" --input "$input" --dump "$work/dump" > "$work/run.txt"
-make -s -C "$work/app" run-gvsoc-layers DUMP=1 XPULP="$xpulp" > "$work/gvsoc.txt"
+if [ "${WHOLE:-0}" = 1 ]; then target=run-gvsoc; else target=run-gvsoc-layers; fi
+make -s -C "$work/app" "$target" DUMP=1 XPULP="$xpulp" > "$work/gvsoc.txt"
 # Every layer's values against wren run's dump of it.
 python3 - "$work/gvsoc.txt" "$work/dump" > "$work/exact.txt" <<'PY' || { cat "$work/exact.txt"; exit 8; }
 import re, sys, pathlib
@@ -42,20 +45,29 @@ for line in open(sys.argv[1]):
     print(f"layer {i} {name}: {equal}/{len(want)} elements bit-exact to wren run" + ("" if ok else " MISMATCH"))
 sys.exit(1 if bad else 0)
 PY
+if [ "$target" = run-gvsoc ] && ! cmp -s <(grep -m1 '^outputs:' "$work/gvsoc.txt") <(grep -m1 '^outputs:' "$work/run.txt"); then
+  echo "$0: the network's outputs differ from wren run's" >&2
+  exit 8
+fi
 {
   echo "# wren measurement: GVSoC GAP8 cluster, wren's emitted application"
   echo "# plan: $manifest (wren compile --manifest${COMPILE_ARGS:+ $COMPILE_ARGS}), input $(basename "$input")"
   echo "# wren commit: $(git -C "$repo" rev-parse HEAD)$(git -C "$repo" diff --quiet HEAD -- . || echo ' (modified)')"
   echo "# gap_sdk commit: ${GAP_SDK_COMMIT:-unknown} (GVSoC target ai_deck = gap_rev1)"
   echo "# date: $(date -u +%Y-%m-%dT%H:%MZ)"
-  echo "# command: ${COMPILE_ARGS:+COMPILE_ARGS='$COMPILE_ARGS' }scripts/measure-gvsoc.sh $manifest $(basename "$input") OUT $xpulp"
+  echo "# command: ${COMPILE_ARGS:+COMPILE_ARGS='$COMPILE_ARGS' }${WHOLE:+WHOLE=$WHOLE }scripts/measure-gvsoc.sh $manifest $(basename "$input") OUT $xpulp"
   case $xpulp in
     2) echo "# kernels: Xpulp pv.sdotusp.b / pv.sdotsp.b in hardware loops with post-increment loads (XPULP=2)" ;;
     1) echo "# kernels: Xpulp pv.sdotusp.b / pv.sdotsp.b in C loops (XPULP=1)" ;;
     *) echo "# kernels: plain C (XPULP=0)" ;;
   esac
-  echo "# mode: per layer: each layer alone, its input and weights preloaded in L2 (L3 -> L2 staging not included)"
+  if [ "$target" = run-gvsoc ]; then
+    echo "# mode: whole network: weights, input and rows from flash into the HyperRAM, L3 -> L2 staging by the uDMA as the plan says (its waits included)"
+  else
+    echo "# mode: per layer: each layer alone, its input and weights preloaded in L2 (L3 -> L2 staging not included)"
+  fi
   echo "# bit-exact: $(grep -c 'elements bit-exact' "$work/exact.txt") layers, every element equal to wren run --dump"
+  [ "$target" = run-gvsoc ] && echo "# $(grep -m1 '^outputs:' "$work/gvsoc.txt") (equal to wren run's)"
   grep -E '^(layer |clock: |total cycles )' "$work/gvsoc.txt"
 } > "$out.tmp"
 mv "$out.tmp" "$out"

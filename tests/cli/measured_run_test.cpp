@@ -62,6 +62,25 @@ TEST(MeasuredRun, LayersAloneAreComparedWithoutTheirL3Stall) {
   EXPECT_NE(t.find("error -4.6%"), std::string::npos) << t;  // (1240 - 1300) / 1300
 }
 
+TEST(MeasuredRun, AWholeNetworkRunChargesTheNextLayersStallToTheLayerWaitingForIt) {
+  backend::Report r = two_layers();
+  r.layers[1].l3_cycles = 1350;  // staged during layer 0 (1100 own): 250 stall
+  r.layers[1].cycles = 490;      // 240 own + 250 stall
+  const std::vector<uint64_t> whole = model_cycles_waiting_next(r);
+  ASSERT_EQ(whole.size(), 2u);
+  EXPECT_EQ(whole[0], 1350u);
+  EXPECT_EQ(whole[1], 240u);
+  const std::string run =
+      "# mode: whole network, L3 staging from the HyperRAM\n"
+      "layer 0 Conv_0 cycles 1300\nlayer 1 Add_1 cycles 200\n"
+      "clock: GVSoC GAP8 cluster cycles: cluster core 0's cycle counter\n";
+  const std::string t = format_measured_table(r, parse_measured_run(run, "w.txt"), "w.txt");
+  EXPECT_NE(t.find("plus the stall on the next layer's L3 staging"), std::string::npos) << t;
+  EXPECT_NE(t.find("+3.8%"), std::string::npos) << t;        // (1350 - 1300) / 1300
+  EXPECT_NE(t.find("+20.0%"), std::string::npos) << t;       // (240 - 200) / 200
+  EXPECT_NE(t.find("error +6.0%"), std::string::npos) << t;  // (1590 - 1500) / 1500
+}
+
 TEST(MeasuredRun, GvsocTableHasTheModelErrorPerLayerAndInTotal) {
   const std::string t =
       format_measured_table(two_layers(), parse_measured_run(kGvsoc, "m.txt"), "m.txt");

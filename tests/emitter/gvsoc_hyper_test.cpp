@@ -62,19 +62,22 @@ TEST(GvsocHyper, ChunksCopyTheRowsOfEveryRead) {
 
 class GvsocHyperApp : public ::testing::Test {
  protected:
-  // dscnn_test in 30 kB of L2: 24064 B of its weights staged from L3.
+  // dscnn_test in 30 kB of L2: 24064 B of its weights staged from L3. One
+  // folder per test: ctest runs them in parallel.
   void SetUp() override {
-    dir_ = work_dir() / "gvsoc_hyper";
+    dir_ =
+        work_dir() / fmt::format("gvsoc_hyper_{}",
+                                 ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     const fs::path model = find_data("models/dory-suite/dscnn_test/model_int.onnx");
     input_ = model.parent_path() / "input.txt";
     const char* repo = std::getenv("WREN_SOURCE_DIR");
     ASSERT_NE(repo, nullptr) << "WREN_SOURCE_DIR (set by ctest) names the repository";
     std::string target = read_text(fs::path(repo) / "models/targets/gap8.toml");
-    for (const auto& [from, to] :
-         {std::pair<std::string, std::string>{"reserved_bytes = 65_536",
-                                              "reserved_bytes = 494_000"},
-          {"\"models/targets/", "\"" + (fs::path(repo) / "models/targets/").string()}}) {
+    const std::string targets = fmt::format("\"{}/", (fs::path(repo) / "models/targets").string());
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"reserved_bytes = 65_536",
+                                                                       "reserved_bytes = 494_000"},
+                                   {"\"models/targets/", targets}}) {
       const std::size_t at = target.find(from);
       ASSERT_NE(at, std::string::npos) << from;
       target.replace(at, from.size(), to);
@@ -106,14 +109,28 @@ class GvsocHyperApp : public ::testing::Test {
   fs::path dir_, input_;
 };
 
+// The weights, the input and the rows stay out of the program (flash ->
+// HyperRAM at start-up); the rows travel as the RV32 compiler laid them out.
 TEST_F(GvsocHyperApp, AnL3PlanBuildsWholeNetworkWithTheDriver) {
-  for (const char* tool : {"make", "riscv64-unknown-elf-gcc"}) ASSERT_TRUE(have_tool(tool));
+  for (const char* tool : {"make", "cc", "riscv64-unknown-elf-gcc"}) ASSERT_TRUE(have_tool(tool));
   const CommandResult r = make("build-gvsoc");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  const CommandResult nm = run_command(fmt::format(
-      "riscv64-unknown-elf-nm {}", quote(dir_ / "project" / "build/gvsoc/x2-target/net/app.elf")));
-  EXPECT_NE(nm.out.find(" wren_gvsoc_hyper_service"), std::string::npos) << nm.out;
-  EXPECT_NE(nm.out.find(" pi_cl_ram_read_wait"), std::string::npos) << nm.out;
+  const fs::path variant = dir_ / "project" / "build/gvsoc/x2-target/net-l3";
+  const CommandResult nm =
+      run_command(fmt::format("riscv64-unknown-elf-nm {}", quote(variant / "app.elf")));
+  for (const char* symbol : {" wren_gvsoc_hyper_service", " pi_cl_ram_read_wait",
+                             " wren_rows_window_load", " wren_port_load_l2"})
+    EXPECT_NE(nm.out.find(symbol), std::string::npos) << symbol << "\n" << nm.out;
+  for (const char* symbol : {" wren_weights", " wren_input", " wren_tiles", " wren_transfers"})
+    EXPECT_EQ(nm.out.find(symbol), std::string::npos) << symbol << "\n" << nm.out;
+  ASSERT_EQ(
+      make("build/gvsoc/x2-target/net-l3/tiles.bin build/gvsoc/x2-target/net-l3/transfers.bin")
+          .exit_code,
+      0);
+  const std::string header = read_text(dir_ / "project" / "build/gvsoc/l2/gvsoc_l3_build.h");
+  EXPECT_NE(header.find("WREN_GVSOC_L2_AREA_BYTES"), std::string::npos) << header;
+  EXPECT_GT(fs::file_size(variant / "tiles.bin"), 0u);
+  EXPECT_EQ(fs::file_size(dir_ / "project" / "build/gvsoc/l2/l3.bin"), 24064u);
 }
 
 TEST_F(GvsocHyperApp, OnGvsocEveryLayerGivesTheRuntimesValues) {

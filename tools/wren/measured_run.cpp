@@ -62,6 +62,13 @@ bool layers_alone(const MeasuredRun& run) {
   return false;
 }
 
+// A whole-network run with real L3 staging (`# mode: whole network...`).
+bool whole_network(const MeasuredRun& run) {
+  for (const auto& [key, value] : run.context)
+    if (key == "mode" && starts_with(value, "whole network")) return true;
+  return false;
+}
+
 }  // namespace
 
 std::vector<uint64_t> model_cycles_alone(const backend::Report& report) {
@@ -75,6 +82,14 @@ std::vector<uint64_t> model_cycles_alone(const backend::Report& report) {
     alone.push_back(previous);
   }
   return alone;
+}
+
+std::vector<uint64_t> model_cycles_waiting_next(const backend::Report& report) {
+  const std::vector<uint64_t> alone = model_cycles_alone(report);
+  std::vector<uint64_t> own = alone;
+  for (std::size_t i = 0; i + 1 < own.size(); ++i)
+    own[i] += report.layers[i + 1].cycles - alone[i + 1];
+  return own;
 }
 
 MeasuredClock classify_clock(const std::string& clock) {
@@ -149,17 +164,23 @@ std::string format_measured_table(const backend::Report& report, const MeasuredR
   out += fmt::format("{}\n", label ? label->note
                                    : "note: the measured counter is the build's own (see the "
                                      "clock line)");
-  const bool alone = layers_alone(run);
+  const bool alone = layers_alone(run), whole = !alone && whole_network(run);
   if (alone)
     out += "model cyc: each layer alone, without the stall on its L3 staging (as measured)\n";
+  if (whole)
+    out +=
+        "model cyc: each layer's own time plus the stall on the next layer's L3 staging, "
+        "which it waits for (as measured: the L3 time is in the run)\n";
   out += fmt::format("{:<3} {:<16} {:>10} {:>12} {:>12} {:>14} {:>9} {:>10}", "#", "layer", "MACs",
                      "model cyc", "model comp", "measured", "per MAC", "meas/model");
   out += with_error ? fmt::format(" {:>8} {:>10} {:>7}\n", "error", "model l3", "bound") : "\n";
   const std::vector<uint64_t> alone_cycles = model_cycles_alone(report);
+  const std::vector<uint64_t> whole_cycles = model_cycles_waiting_next(report);
   uint64_t model = 0, measured = 0, macs = 0;
   for (std::size_t i = 0; i < run.layers.size(); ++i) {
     backend::LayerReport l = report.layers[i];
     if (alone) l.cycles = alone_cycles[i];
+    if (whole) l.cycles = whole_cycles[i];
     const MeasuredLayer& m = run.layers[i];
     if (m.name != l.name) {
       fail(ErrorCode::invalid_data, "{}: layer {} is '{}', the plan's is '{}'", source, i, m.name,

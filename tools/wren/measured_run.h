@@ -44,6 +44,12 @@ MeasuredRun read_measured_run(const std::filesystem::path& file);
 // a run of that layer alone, its weights already in L2, is compared with.
 std::vector<uint64_t> model_cycles_alone(const backend::Report& report);
 
+// Each layer's model cycles as a whole-network run of wren emit's engine
+// counts them: its own time plus the stall on the next layer's L3 staging,
+// which it issues and waits for (the model charges that stall to the next
+// layer); layer 0's own staging happens before the first layer.
+std::vector<uint64_t> model_cycles_waiting_next(const backend::Report& report);
+
 // One row per layer: the model's cycles and MACs beside the measured count
 // (and, for GVSoC cycles, the model's error); Error(invalid_data) when the
 // run's layers are not the plan's.
