@@ -1,14 +1,14 @@
 # The GVSoC build (included by the Makefile): GAP8 bare metal, FC + cluster,
-# Xpulp kernels (XPULP=2, 1 or 0 below). Without LAYER the whole network runs:
-# the FC writes the plan's L3 segments into the HyperRAM through the uDMA at
-# start-up and drives the cluster's L3 -> L2 staging reads (hyper_gvsoc.c),
-# so the program, its weights blob and the plan's L2 area must fit L2
-# together (PULP-Dronet's do not: docs/gvsoc.md). With LAYER=i layer i runs
-# alone on the L2 image the host build wrote before it (gvsoc-images), the
-# weights it stages from L3 already in L2: the L3 -> L2 staging time is not
-# part of that run. run-gvsoc-layers runs every layer so and prints the
-# lines of one whole run. GVSOC_SDK unset: the run targets say so and
-# succeed without running anything.
+# Xpulp kernels (XPULP=2, 1 or 0 below). Without LAYER the whole network
+# runs; a plan that stages from L3 gets the net-l3 variant: the weights, the
+# input and the plan's rows go from flash (readfs) to the HyperRAM and L2 at
+# start-up, the FC drives the cluster's L3 -> L2 staging reads through the
+# uDMA (hyper_gvsoc.c, flash_gvsoc.c, rows_gvsoc.c; docs/gvsoc.md "L3").
+# With LAYER=i layer i runs alone on the L2 image the host build wrote
+# before it (gvsoc-images), the weights it stages from L3 already in L2:
+# the L3 -> L2 staging time is not part of that run. run-gvsoc-layers runs
+# every layer so and prints the lines of one whole run. GVSOC_SDK unset:
+# the run targets say so and succeed without running anything.
 GVSOC_SDK ?=
 LAYER ?=
 XPULP ?= 2
