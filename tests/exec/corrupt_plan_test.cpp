@@ -61,6 +61,14 @@ void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& n
   }
 }
 
+// One linear layer of over 1000 features at 600 B of L1: input-feature tiles.
+std::vector<uint8_t> k_tiled_linear_plan() {
+  for (uint32_t seed = 1;; ++seed) {
+    const ir::Graph g = RandomNetBuilder(seed).build_linear_stack();
+    if (g.ops.size() == 1 && g.ops[0].linear().in_features >= 1000) return compile(g, 600);
+  }
+}
+
 TEST(CorruptPlans, TheUndamagedPlanRuns) {
   EXPECT_FALSE(try_run(small_plan(), ExecMode::emulate).has_value());
   EXPECT_FALSE(try_run(small_plan(), ExecMode::fast).has_value());
@@ -250,13 +258,7 @@ TEST(CorruptPlans, FusedConvPoolTilesMustMatchTheirNode) {
 }
 
 TEST(CorruptPlans, LinearInputFeatureTilesMustFitTheirNode) {
-  // A linear layer of 1152 features at 600 B of L1: K tiles.
-  std::vector<uint8_t> plan;
-  for (uint32_t seed = 1; plan.empty(); ++seed) {
-    const ir::Graph g = RandomNetBuilder(seed).build_linear_stack();
-    if (g.ops.size() != 1 || g.ops[0].linear().in_features < 1000) continue;
-    plan = compile(g, 600);
-  }
+  const std::vector<uint8_t> plan = k_tiled_linear_plan();
   const auto unpacked = load_plan_bytes(plan, "p").unpack();
   ASSERT_FALSE(unpacked->nodes[0]->tiles[0]->in_ch_last);
   ASSERT_FALSE(try_run(plan, ExecMode::emulate).has_value());
@@ -280,12 +282,7 @@ TEST(CorruptPlans, LinearInputFeatureTilesMustFitTheirNode) {
 }
 
 TEST(CorruptPlans, InputFeatureChainsMustBeConsecutiveInOrderAndComplete) {
-  std::vector<uint8_t> plan;
-  for (uint32_t seed = 1; plan.empty(); ++seed) {
-    const ir::Graph g = RandomNetBuilder(seed).build_linear_stack();
-    if (g.ops.size() != 1 || g.ops[0].linear().in_features < 1000) continue;
-    plan = compile(g, 600);
-  }
+  const std::vector<uint8_t> plan = k_tiled_linear_plan();
   const auto unpacked = load_plan_bytes(plan, "p").unpack();
   ASSERT_GE(unpacked->nodes[0]->tiles.size(), 3u);
   ASSERT_FALSE(unpacked->nodes[0]->tiles[1]->in_ch_first);
