@@ -150,6 +150,36 @@ std::vector<std::string> transfer_roles(const runtime::BoundNode& node) {
   return roles;
 }
 
+// The node's row bands as wren_band_t rows, their loads and stores appended
+// to the node's transfer rows (docs/l3-activations.md).
+void append_bands(std::string& band_rows, std::string& transfers, const runtime::BoundNode& node,
+                  uint32_t tile_base, uint32_t& transfer_count, uint32_t& band_count) {
+  for (std::size_t bi = 0; bi < node.bands.size(); ++bi) {
+    const runtime::BoundBand& b = node.bands[bi];
+    const uint32_t load_begin = transfer_count;
+    for (std::size_t i = 0; i < b.load.size(); ++i)
+      transfers += transfer_text(b.load[i], fmt::format("band {} L3 -> L2 load {}", bi, i));
+    const uint32_t store_begin = load_begin + static_cast<uint32_t>(b.load.size());
+    for (std::size_t i = 0; i < b.store.size(); ++i)
+      transfers += transfer_text(b.store[i], fmt::format("band {} L2 -> L3 store {}", bi, i));
+    transfer_count = store_begin + static_cast<uint32_t>(b.store.size());
+    band_rows += fmt::format("  {{{}, {}, {}, {}, {}, {}}}, /* \"{}\" band {} */\n",
+                             tile_base + b.first_tile, b.tiles, load_begin, b.load.size(),
+                             store_begin, b.store.size(), c_comment(node.name), bi);
+    ++band_count;
+  }
+}
+
+// GVSoC's HyperRAM driver serves cluster reads only (shim/gvsoc/hyper_gvsoc.c).
+std::string gvsoc_refusal(const std::string& node) {
+  if (node.empty()) return "";
+  return "#ifdef WREN_GVSOC\n#error " +
+         c_string(fmt::format("node '{}': activations in L3 (row bands) need L2 -> L3 writes "
+                              "from the cluster, which the GVSoC HyperRAM driver does not serve",
+                              node)) +
+         "\n#endif\n\n";
+}
+
 uint64_t transfer_src_end(const runtime::DmaTransfer& t) {
   return t.src_offset + uint64_t{t.count_2 - 1} * t.src_stride_2 +
          uint64_t{t.count_1 - 1} * t.src_stride_1 + t.inner_bytes;
@@ -169,20 +199,22 @@ uint32_t l3_image_bytes(const runtime::BoundPlan& plan) {
       end = std::max<uint64_t>(end, uint64_t{s.level_offset} + s.bytes);
     for (const runtime::DmaTransfer& t : node.l3_prefetch) end = std::max(end, transfer_src_end(t));
   }
+  for (const runtime::BoundTensor& t : plan.tensors) {
+    if (t.level == runtime::MemLevel::l3)
+      end = std::max<uint64_t>(end, uint64_t{t.offset} + t.bytes);
+  }
   return static_cast<uint32_t>(end);
 }
 
 NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::KernelTable& table,
                                const EmitOptions& options) {
-  std::string layers, tiles, transfers, row_bases, segments, outputs;
-  uint32_t tile_count = 0, transfer_count = 0, segment_count = 0;
+  std::string layers, tiles, transfers, row_bases, segments, outputs, band_rows;
+  std::string first_band_node;
+  uint32_t tile_count = 0, transfer_count = 0, segment_count = 0, band_count = 0;
   for (std::size_t ni = 0; ni < plan.nodes.size(); ++ni) {
     const runtime::BoundNode& node = plan.nodes[ni];
     const std::span<const KernelCall> calls = table.node(ni);
     if (node.tiles.empty()) unsupported(node, "a node without tiles");
-    // The emitted runtime has no row-band schedule (docs/l3-activations.md).
-    if (!node.bands.empty())
-      unsupported(node, "activations in L3 (the layer runs in row bands; emit needs them in L2)");
     for (const KernelCall& call : calls) check_call(node, call);
     const KernelCall& first = calls.front();
     const runtime::BoundTensor& out = plan.tensors.at(static_cast<std::size_t>(node.output));
@@ -200,7 +232,10 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
     for (std::size_t i = 0; i < node.tile_transfers.size(); ++i)
       transfers += transfer_text(node.tile_transfers[i], roles[i]);
     transfer_count += static_cast<uint32_t>(node.tile_transfers.size());
+    const uint32_t band_begin = band_count;
+    append_bands(band_rows, transfers, node, tile_count, transfer_count, band_count);
     transfers += "#endif\n";
+    if (!node.bands.empty() && first_band_node.empty()) first_band_node = node.name;
 
     tiles += fmt::format(
         "#if WREN_KEEP_ROWS({})\n  /* ---- layer {}: plan node \"{}\", {}, {} tiles; {} */\n", ni,
@@ -219,12 +254,12 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
     }
     layers += fmt::format(
         "  /* layer {}: plan node \"{}\" ({} -> {}x{}x{} {}), {} MACs */\n"
-        "  {{{}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}}},\n",
+        "  {{{}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}}},\n",
         ni, c_comment(node.name), kernels::kernel_name(node.kernel), out.h, out.w, out.c,
         kernels::dtype_name(out.dtype), node.macs, c_string(node.name), kernel, shift, lo, hi,
         per_channel, minus_one, tile_count, node.tiles.size(), prefetch_begin,
         node.l3_prefetch.size(), out.offset, static_cast<uint64_t>(out.h) * out.w * out.c,
-        c_dtype(out.dtype));
+        c_dtype(out.dtype), c_level(out.level), band_begin, node.bands.size());
     tile_count += static_cast<uint32_t>(node.tiles.size());
 
     const runtime::BoundSegment& s = node.segment;
@@ -240,8 +275,8 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
   for (int id : plan.outputs) {
     const runtime::BoundTensor& t = plan.tensors.at(static_cast<std::size_t>(id));
     const uint64_t n = static_cast<uint64_t>(t.h) * t.w * t.c;
-    outputs += fmt::format("  {{{}, {}, {}}}, /* \"{}\" {}x{}x{} */\n", t.offset, n,
-                           c_dtype(t.dtype), c_comment(t.name), t.h, t.w, t.c);
+    outputs += fmt::format("  {{{}, {}, {}, {}}}, /* \"{}\" {}x{}x{} */\n", t.offset, n,
+                           c_dtype(t.dtype), c_level(t.level), c_comment(t.name), t.h, t.w, t.c);
     output_elements += n;
   }
   if (segment_count == 0) segments = "  {0, 0, WREN_L2, 0}, /* none */\n";
@@ -259,13 +294,17 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
       "#define WREN_NUM_LAYERS {}\n"
       "#define WREN_NUM_OUTPUTS {}\n"
       "#define WREN_OUTPUT_ELEMENTS {}\n"
-      "#define WREN_INPUT_OFFSET {}u     /* input tensor \"{}\" {}x{}x{} {} in L2 */\n"
+      "#define WREN_NUM_BANDS {}           /* row bands of layers with L3 activations */\n"
+      "#define WREN_INPUT_IN_L3 {}         /* 1: the input tensor lives in the L3 image */\n"
+      "#define WREN_INPUT_OFFSET {}u     /* input tensor \"{}\" {}x{}x{} {} in {} */\n"
       "#define WREN_INPUT_BYTES {}u\n"
       "#define WREN_INPUT_EMBEDDED {}     /* 0: input.c holds zeros */\n\n#endif\n",
       c_comment(options.plan_label), c_comment(plan.model_name), c_comment(plan.dialect),
       plan.target_cores, plan.l1_budget_bytes, plan.l2_data_bytes, l3_image_bytes(plan),
-      plan.nodes.size(), plan.outputs.size(), output_elements, input.offset, c_comment(input.name),
-      input.h, input.w, input.c, kernels::dtype_name(input.dtype), input.bytes,
+      plan.nodes.size(), plan.outputs.size(), output_elements, band_count,
+      input.level == runtime::MemLevel::l3 ? 1 : 0, input.offset, c_comment(input.name), input.h,
+      input.w, input.c, kernels::dtype_name(input.dtype),
+      input.level == runtime::MemLevel::l3 ? "L3" : "L2", input.bytes,
       options.input.empty() ? 0 : 1);
   s.data_c = fmt::format(
       "/* Generated by wren emit from {}: the plan of model \"{}\" as tables that\n"
@@ -274,21 +313,27 @@ NetworkSources network_sources(const runtime::BoundPlan& plan, const runtime::Ke
       " * bytes, count_1, src stride_1, dst stride_1, count_2, src stride_2, dst\n"
       " * stride_2}}. Layers are {{name, kernel, requant shift, lo, hi, per channel,\n"
       " * first tile, tiles, first staging transfer, staging transfers, output\n"
-      " * offset in L2, output elements, output type}}. A per-layer build\n"
-      " * (WREN_LAYER_ONLY) keeps only its layer's tile and transfer rows. */\n"
-      "#include \"wren_net.h\"\n\n"
+      " * offset in its level, output elements, output type, output level, first\n"
+      " * band, bands}}. A per-layer build (WREN_LAYER_ONLY) keeps only its layer's\n"
+      " * tile and transfer rows. */\n"
+      "#include \"wren_net.h\"\n\n{}"
       "const wren_layer_t wren_layers[WREN_NUM_LAYERS] = {{\n{}}};\n\n"
       "/* {{first tile, first transfer}} of each layer */\n"
       "const wren_row_base_t wren_row_bases[WREN_NUM_LAYERS] = {{\n{}}};\n\n"
       "const wren_tile_t wren_tiles[] = {{\n{}}};\n\n"
+      "/* Row bands {{first tile, tiles, first load, loads, first store, stores}}:\n"
+      " * the loads stage the band's input rows L3 -> L2, the stores write its\n"
+      " * output rows L2 -> L3 after its tiles. */\n"
+      "const wren_band_t wren_bands[] = {{\n{}}};\n\n"
       "const wren_transfer_t wren_transfers[] = {{\n{}#ifdef WREN_LAYER_ONLY\n"
       "  {{0}}, /* never read: keeps the array non-empty */\n#endif\n}};\n\n"
       "/* {{blob offset, bytes, level, offset in that level}} */\n"
       "const wren_segment_t wren_segments[{}] = {{\n{}}};\n"
       "const uint32_t wren_num_segments = {};\n\n"
-      "/* The network's outputs {{L2 offset, elements, type}}, printed in this order. */\n"
+      "/* The network's outputs {{offset, elements, type, level}}, printed in this order. */\n"
       "const wren_tensor_ref_t wren_outputs[WREN_NUM_OUTPUTS] = {{\n{}}};\n",
-      c_comment(options.plan_label), c_comment(plan.model_name), layers, row_bases, tiles,
+      c_comment(options.plan_label), c_comment(plan.model_name), gvsoc_refusal(first_band_node),
+      layers, row_bases, tiles, band_count == 0 ? "  {0}, /* none */\n" : band_rows,
       transfer_count == 0 ? "  {0}\n" : transfers, std::max<uint32_t>(segment_count, 1), segments,
       segment_count, outputs);
   return s;

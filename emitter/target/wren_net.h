@@ -110,9 +110,21 @@ typedef struct {
   int32_t rq_shift, rq_lo, rq_hi, rq_per_channel, rq_minus_one;
   uint32_t tile_begin, tile_count;
   uint32_t prefetch_begin, prefetch_count; /* L3 -> L2 weight staging */
-  uint32_t out_offset, out_elements;       /* the output tensor in L2 */
+  uint32_t out_offset, out_elements;       /* the output tensor in its level */
   uint8_t out_type;
+  uint8_t out_level;                    /* WREN_L2, or WREN_L3 (the layer runs in bands) */
+  uint32_t band_begin, band_count;      /* rows of wren_bands; 0 bands: the whole layer */
 } wren_layer_t;
+
+/* A row band of a layer with activations in L3 (docs/l3-activations.md):
+ * tiles [first_tile, first_tile + tiles) of wren_tiles; before them its
+ * loads (L3 -> L2 staging of the input rows), after them its stores (the
+ * output rows L2 -> L3); transfers are rows of wren_transfers. */
+typedef struct {
+  uint32_t first_tile, tiles;
+  uint32_t load_begin, load_count;
+  uint32_t store_begin, store_count;
+} wren_band_t;
 
 /* A constant segment of the weights blob and where it lives before the run:
  * L2 (copied once at start) or L3 (staged to L2 by the layer's prefetch). */
@@ -125,6 +137,7 @@ typedef struct {
 typedef struct {
   uint32_t offset, elements;
   uint8_t type;
+  uint8_t level; /* WREN_L2, or WREN_L3 (offset in the L3 image) */
 } wren_tensor_ref_t;
 
 /* A layer's first rows in wren_tiles and wren_transfers. */
@@ -136,6 +149,7 @@ extern const wren_layer_t wren_layers[WREN_NUM_LAYERS];
 extern const wren_row_base_t wren_row_bases[WREN_NUM_LAYERS];
 extern const wren_tile_t wren_tiles[];
 extern const wren_transfer_t wren_transfers[];
+extern const wren_band_t wren_bands[];
 extern const wren_segment_t wren_segments[];
 extern const uint32_t wren_num_segments;
 extern const wren_tensor_ref_t wren_outputs[WREN_NUM_OUTPUTS];

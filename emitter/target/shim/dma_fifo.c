@@ -74,6 +74,11 @@ void pi_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* data, ui
   memcpy(ptr(pi_ram_addr), data, size);
 }
 
+void pi_ram_read(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size) {
+  (void)device;
+  memcpy(data, ptr(pi_ram_addr), size);
+}
+
 void pi_cl_ram_read(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
                     pi_cl_ram_req_t* req) {
   pi_cl_ram_read_2d(device, pi_ram_addr, addr, size, size, size, req);
@@ -88,5 +93,23 @@ void pi_cl_ram_read_2d(struct pi_device* device, uint32_t pi_ram_addr, void* add
 }
 
 void pi_cl_ram_read_wait(pi_cl_ram_req_t* req) {
+  wren_fifo_wait(req->seq);
+}
+
+void pi_cl_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
+                     pi_cl_ram_req_t* req) {
+  pi_cl_ram_write_2d(device, pi_ram_addr, addr, size, size, size, req);
+}
+
+/* Rows of `length` bytes, dense in L2, `stride` apart in L3. */
+void pi_cl_ram_write_2d(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
+                        uint32_t stride, uint32_t length, pi_cl_ram_req_t* req) {
+  (void)device;
+  req->ext = pi_ram_addr, req->loc = addr, req->size = size;
+  req->stride = stride, req->length = length;
+  req->seq = wren_fifo_push(ptr(pi_ram_addr), addr, size, length, length, stride);
+}
+
+void pi_cl_ram_write_wait(pi_cl_ram_req_t* req) {
   wren_fifo_wait(req->seq);
 }

@@ -72,12 +72,19 @@ void pi_cl_dma_cmd_2d(uint32_t ext, uint32_t loc, uint32_t size, uint32_t stride
                       pi_cl_dma_dir_e dir, pi_cl_dma_cmd_t* cmd);
 void pi_cl_dma_cmd_wait(pi_cl_dma_cmd_t* cmd);
 
-/* External RAM (L3): fabric-controller writes, cluster reads. */
+/* External RAM (L3): fabric-controller reads and writes, cluster reads and
+ * writes (the writes: row bands of activations in L3). */
 void pi_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size);
+void pi_ram_read(struct pi_device* device, uint32_t pi_ram_addr, void* data, uint32_t size);
 void pi_cl_ram_read(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
                     pi_cl_ram_req_t* req);
 void pi_cl_ram_read_2d(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
                        uint32_t stride, uint32_t length, pi_cl_ram_req_t* req);
 void pi_cl_ram_read_wait(pi_cl_ram_req_t* req);
+void pi_cl_ram_write(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
+                     pi_cl_ram_req_t* req);
+void pi_cl_ram_write_2d(struct pi_device* device, uint32_t pi_ram_addr, void* addr, uint32_t size,
+                        uint32_t stride, uint32_t length, pi_cl_ram_req_t* req);
+void pi_cl_ram_write_wait(pi_cl_ram_req_t* req);
 
 #endif

@@ -24,7 +24,7 @@ else
   GV_CLOCKS = FC/SoC 249.8 MHz and cluster 174.8 MHz (FLLs in open loop)
 endif
 GV_ROOT = build/gvsoc/x$(XPULP)-$(CLOCKS)
-GV_CFLAGS = -std=c99 -O2 $(WARN) $(RV_ARCH) -ffreestanding -ffunction-sections -fdata-sections -isystem $(PICOLIBC)/include \
+GV_CFLAGS = -std=c99 -O2 -DWREN_GVSOC $(WARN) $(RV_ARCH) -ffreestanding -ffunction-sections -fdata-sections -isystem $(PICOLIBC)/include \
   -Ishim/gvsoc -I. -Ishim -DWREN_GVSOC_STACK_BYTES=$(GV_STACK_BYTES) \
   -DWREN_GVSOC_STACK0_BYTES=$(GV_STACK0_BYTES) \
   '-DWREN_GVSOC_CLOCKS="$(GV_CLOCKS)"' $(GV_CLOCK_DEFS)
