@@ -1,7 +1,7 @@
 // The emitted application against the runtime: for NEMO PULP-Dronet and
 // Quantlab Dronet v3 at the default L1 budget and at 16000 B, DORY's TCN_T,
-// Residual_connection_test_1 at 16000 B (a K-tiled FC) and the NEMO plan with its post nodes on a
-// camera and a ToF frame (and, host only, three more DORY-suite networks), `wren emit`, then the
+// Residual_connection_test_1 at 16000 B (a K-tiled FC) and at 40000 B of L2 (activations in L3,
+// layers in row bands), and the NEMO plan with its post nodes on a camera and a ToF frame (and, host only, three more DORY-suite networks), `wren emit`, then the
 // host build (threads) and the rv32 build under QEMU (8 harts) must print the runtime's outputs and
 // every layer's output (the runtime's emulate mode is what `wren run --dump` writes): element by
 // element on the host (DUMP=1), as a 64-bit FNV-1a hash of the values under QEMU (DUMP=hash: its
@@ -41,6 +41,9 @@ struct Case {
   const char* tof = "";    // a flight's state_ToF.csv and --time-ms (the post nodes)
   int64_t tof_time_ms = 0;
   const char* perception = "";  // --perception; default: the plan's mode
+  // Nonzero: compiled for GAP8 with this much L2 and none reserved, so that
+  // activations live in L3 and layers run in row bands (docs/l3-activations.md).
+  uint32_t l2_bytes = 0;
 };
 
 struct Build {
@@ -82,6 +85,13 @@ const Case kCases[] = {
      .tof = "state_ToF.csv",
      .tof_time_ms = 71380,
      .perception = "global"},
+    // Activations in L3 at 40000 B of L2: the input and early maps in L3, 33
+    // row bands (L3 -> L2 loads, L2 -> L3 stores), the residual add in bands.
+    {.name = "residual1_l2_40000",
+     .folder = "dory-suite/Residual_connection_test_1",
+     .onnx = "model_int.onnx",
+     .l1_budget_bytes = 0,
+     .l2_bytes = 40000},
 };
 
 // Host builds only (QEMU runs are slower): the other classes.
@@ -110,6 +120,18 @@ void sync_tree(const fs::path& from, const fs::path& to) {
     if (fs::exists(dst) && read_text(dst) == read_text(e.path())) continue;
     fs::copy_file(e.path(), dst, fs::copy_options::overwrite_existing);
   }
+}
+
+// Sets `key = value` on its line after `section` (false when it is missing).
+bool replace_in_section(std::string& toml, const std::string& section, const std::string& key,
+                        const std::string& value) {
+  const std::size_t at = toml.find(section + "\n");
+  if (at == std::string::npos) return false;
+  const std::size_t line = toml.find("\n" + key + " = ", at);
+  if (line == std::string::npos) return false;
+  const std::size_t end = toml.find('\n', line + 1);
+  toml.replace(line + 1, end - line - 1, key + " = " + value);
+  return true;
 }
 
 std::vector<int64_t> parse_values(std::istringstream& in) {
@@ -197,6 +219,16 @@ TEST_P(EmitApp, BitExactWithTheRuntime) {
     source = "--manifest " + quote(fs::path(repo) / c.manifest);
   }
   std::string args = c.compile_args;
+  if (c.l2_bytes != 0) {
+    const char* repo = std::getenv("WREN_SOURCE_DIR");
+    ASSERT_NE(repo, nullptr) << "WREN_SOURCE_DIR (set by ctest) names the repository";
+    const fs::path target = dir / "small_l2.toml";
+    std::string toml = read_text(fs::path(repo) / "models/targets/gap8.toml");
+    ASSERT_TRUE(replace_in_section(toml, "[l2]", "size_bytes", std::to_string(c.l2_bytes)));
+    ASSERT_TRUE(replace_in_section(toml, "[l2]", "reserved_bytes", "0"));
+    { std::ofstream(target, std::ios::binary) << toml; }
+    args += " --target " + quote(target);
+  }
   if (const std::size_t at = args.find("{data}"); at != std::string::npos)
     args.replace(at, 6, find_data("data").parent_path().string());
   const std::string budget =
@@ -215,6 +247,10 @@ TEST_P(EmitApp, BitExactWithTheRuntime) {
   const CommandResult emitted = run_command(fmt::format(
       "{} emit {} -o {} {}", wren_cli(), quote(plan), quote(dir / "emitted"), frame_args));
   ASSERT_EQ(emitted.exit_code, 0) << emitted.out;
+  if (c.l2_bytes != 0) {
+    const std::string config = read_text(dir / "emitted" / "net_config.h");
+    EXPECT_EQ(config.find("#define WREN_NUM_BANDS 0 "), std::string::npos) << "no row bands";
+  }
   sync_tree(dir / "emitted", dir / "project");
 
   const fs::path log = dir / "make.log";

@@ -285,19 +285,27 @@ TEST(L3Activations, CorruptBandsAreOneLineErrors) {
                       "outside L3");
 }
 
-TEST(L3Activations, EmitRefusesRowBandsNamingTheNode) {
+// The emitted application runs bands (EmitApp.*residual1_l2_40000* runs one);
+// its GVSoC build refuses them, naming the node: that HyperRAM driver
+// serves no cluster writes.
+TEST(L3Activations, EmitWritesBandsAndTheGvsocRefusalNamingTheNode) {
   const std::vector<uint8_t> bytes = banded_plan();
   const LoadedPlan plan = load_plan_bytes(bytes, "banded.wplan");
   const runtime::Memories memories(runtime::plan_arena_sizes(plan));
   const runtime::BoundPlan bound = runtime::bind_plan(plan, {}, memories);
-  try {
-    (void)emitter::emit_project(bound, {});
-    FAIL() << "emitted";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::invalid_model) << e.what();
-    EXPECT_NE(std::string(e.what()).find("node 'conv'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("row bands"), std::string::npos) << e.what();
+  const emitter::Project project = emitter::emit_project(bound, {});
+  std::string data, config;
+  for (const emitter::ProjectFile& f : project.files) {
+    if (f.path == "network_data.c") data = f.bytes;
+    if (f.path == "net_config.h") config = f.bytes;
   }
+  std::size_t bands = 0;
+  for (const runtime::BoundNode& n : bound.nodes) bands += n.bands.size();
+  ASSERT_GT(bands, 0u);
+  EXPECT_NE(config.find(fmt::format("#define WREN_NUM_BANDS {} ", bands)), std::string::npos)
+      << config;
+  EXPECT_NE(data.find("#ifdef WREN_GVSOC\n#error \"node 'conv'"), std::string::npos) << data;
+  EXPECT_NE(data.find("band 0 L3 -> L2 load 0"), std::string::npos) << data;
 }
 
 }  // namespace
