@@ -115,13 +115,17 @@ static void ram_copy(ram_queue_t* q, int is_write, uint32_t l3, uint8_t* l2, uin
   pi_cl_ram_req_t* req = ram_slot(q, is_write);
 #if WREN_NUM_BANDS > 0
   if (is_write) {
-    if (length == size) pi_cl_ram_write(q->ram, l3, l2, size, req);
-    else pi_cl_ram_write_2d(q->ram, l3, l2, size, stride, length, req);
+    if (length == size)
+      pi_cl_ram_write(q->ram, l3, l2, size, req);
+    else
+      pi_cl_ram_write_2d(q->ram, l3, l2, size, stride, length, req);
     return;
   }
 #endif
-  if (length == size) pi_cl_ram_read(q->ram, l3, l2, size, req);
-  else pi_cl_ram_read_2d(q->ram, l3, l2, size, stride, length, req);
+  if (length == size)
+    pi_cl_ram_read(q->ram, l3, l2, size, req);
+  else
+    pi_cl_ram_read_2d(q->ram, l3, l2, size, stride, length, req);
 }
 
 /* One plan transfer between L3 and L2 (either direction). */

@@ -112,8 +112,8 @@ typedef struct {
   uint32_t prefetch_begin, prefetch_count; /* L3 -> L2 weight staging */
   uint32_t out_offset, out_elements;       /* the output tensor in its level */
   uint8_t out_type;
-  uint8_t out_level;                    /* WREN_L2, or WREN_L3 (the layer runs in bands) */
-  uint32_t band_begin, band_count;      /* rows of wren_bands; 0 bands: the whole layer */
+  uint8_t out_level;               /* WREN_L2, or WREN_L3 (the layer runs in bands) */
+  uint32_t band_begin, band_count; /* rows of wren_bands; 0 bands: the whole layer */
 } wren_layer_t;
 
 /* A row band of a layer with activations in L3 (docs/l3-activations.md):

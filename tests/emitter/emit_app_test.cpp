@@ -1,13 +1,14 @@
 // The emitted application against the runtime: for NEMO PULP-Dronet and
 // Quantlab Dronet v3 at the default L1 budget and at 16000 B, DORY's TCN_T,
 // Residual_connection_test_1 at 16000 B (a K-tiled FC) and at 40000 B of L2 (activations in L3,
-// layers in row bands), and the NEMO plan with its post nodes on a camera and a ToF frame (and, host only, three more DORY-suite networks), `wren emit`, then the
-// host build (threads) and the rv32 build under QEMU (8 harts) must print the runtime's outputs and
-// every layer's output (the runtime's emulate mode is what `wren run --dump` writes): element by
-// element on the host (DUMP=1), as a 64-bit FNV-1a hash of the values under QEMU (DUMP=hash: its
-// UART needs ~15 s for all values); and the text from "outputs:" on (decode, perception, commands,
-// notes) must be `wren run`'s. Each build folder is kept between runs: only changed files are
-// copied in, so make rebuilds only what changed.
+// layers in row bands), and the NEMO plan with its post nodes on a camera and a ToF frame (and,
+// host only, three more DORY-suite networks), `wren emit`, then the host build (threads) and the
+// rv32 build under QEMU (8 harts) must print the runtime's outputs and every layer's output (the
+// runtime's emulate mode is what `wren run --dump` writes): element by element on the host
+// (DUMP=1), as a 64-bit FNV-1a hash of the values under QEMU (DUMP=hash: its UART needs ~15 s for
+// all values); and the text from "outputs:" on (decode, perception, commands, notes) must be `wren
+// run`'s. Each build folder is kept between runs: only changed files are copied in, so make
+// rebuilds only what changed.
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
