@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "damaged_plan.h"
 #include "exec_support.h"
 #include "expect_error.h"
 #include "random_net.h"
@@ -20,45 +21,6 @@ using runtime::ExecOptions;
 std::vector<uint8_t> small_plan() {
   const ir::Graph g = RandomNetBuilder(12345).build();
   return compile(g, 4000);
-}
-
-// Loads and binds `bytes`; returns the error code (or nullopt when the
-// plan binds and runs).
-std::optional<ErrorCode> try_run(const std::vector<uint8_t>& bytes, ExecMode mode,
-                                 std::string* message = nullptr, bool checked = true) {
-  try {
-    runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"),
-                         ExecOptions{.mode = mode,
-                                     .cores = 2,
-                                     .host_threads = 2,
-                                     .checked = checked && mode == ExecMode::emulate});
-    const auto& in = ex.input_tensor();
-    std::vector<std::byte> input(in.bytes, std::byte{7});
-    ex.run(input);
-    return std::nullopt;
-  } catch (const Error& e) {
-    if (message) *message = e.what();
-    return e.code();
-  }
-}
-
-// Applies `edit` to the unpacked plan and re-serialises it.
-template <class Edit>
-std::vector<uint8_t> edited(const std::vector<uint8_t>& bytes, Edit edit) {
-  auto plan = load_plan_bytes(bytes, "p").unpack();
-  edit(*plan);
-  return pack_plan(*plan);
-}
-
-void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& needle) {
-  for (ExecMode mode : {ExecMode::emulate, ExecMode::fast}) {
-    std::string message;
-    const auto code = try_run(bytes, mode, &message);
-    ASSERT_TRUE(code.has_value()) << needle << ": the damaged plan ran";
-    EXPECT_EQ(*code, ErrorCode::invalid_plan) << message;
-    EXPECT_NE(message.find(needle), std::string::npos) << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
-  }
 }
 
 // One linear layer of over 1000 features at 600 B of L1: input-feature tiles.

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <map>
 
+#include "damaged_plan.h"
 #include "exec_support.h"
 #include "random_net.h"
 #include "wren/backend/l3_bands.h"
@@ -218,27 +219,6 @@ std::vector<uint8_t> banded_plan() {
   g.ops.push_back(op);
   g.outputs = {op.output};
   return backend::compile_graph(g, target_with_l2(16384, 8000)).plan_bytes;
-}
-
-template <class Edit>
-std::vector<uint8_t> edited(const std::vector<uint8_t>& bytes, Edit edit) {
-  auto plan = load_plan_bytes(bytes, "p").unpack();
-  edit(*plan);
-  return pack_plan(*plan);
-}
-
-void expect_invalid_plan(const std::vector<uint8_t>& bytes, const std::string& needle) {
-  for (ExecMode mode : {ExecMode::emulate, ExecMode::fast}) {
-    try {
-      runtime::Executor ex(load_plan_bytes(bytes, "damaged.wplan"), ExecOptions{.mode = mode});
-      FAIL() << needle << ": the damaged plan bound";
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      EXPECT_EQ(e.code(), ErrorCode::invalid_plan) << m;
-      EXPECT_NE(m.find(needle), std::string::npos) << m;
-      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-    }
-  }
 }
 
 TEST(L3Activations, CorruptBandsAreOneLineErrors) {
