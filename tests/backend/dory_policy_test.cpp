@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -138,8 +139,12 @@ TEST(DoryRules, OneDimensionalConvFitsWholeOrTilesTimeAndChannels) {
   EXPECT_LE(bits, 38000 * 8);
 }
 
-Compilation compiled(const ir::Graph& g, Target target, TilerPolicy policy) {
+// `policy`'s plan of `g`; `l1_budget_bytes`, when given, replaces the
+// policy's budget (as --l1-budget does).
+Compilation compiled(const ir::Graph& g, Target target, TilerPolicy policy,
+                     std::optional<uint32_t> l1_budget_bytes = std::nullopt) {
   apply_policy_settings(policy, target);
+  if (l1_budget_bytes) set_l1_budget(target, *l1_budget_bytes);
   Compilation c;
   c.graph = &g;
   c.target = &target;
@@ -190,14 +195,7 @@ void expect_dory_plan(const ir::Graph& g, const Compilation& c, TilerPolicy poli
 TEST(DoryPolicy, OneDimensionalNetworkRunsTheColumnSplitKernel) {
   const ir::Graph g = frontend::import_onnx(find_data("models/dory-suite/TCN_T/TCN.onnx")).graph;
   for (const uint32_t budget : {38000u, 4000u}) {
-    Target target = load_default_target();
-    apply_policy_settings(TilerPolicy::dory, target);
-    set_l1_budget(target, budget);
-    Compilation c;
-    c.graph = &g;
-    c.target = &target;
-    c.tiler = TilerPolicy::dory;
-    run_backend_passes(c);
+    const Compilation c = compiled(g, load_default_target(), TilerPolicy::dory, budget);
     expect_dory_plan(g, c, TilerPolicy::dory, budget);
     int conv1d = 0, tiled = 0;
     for (std::size_t i = 0; i < g.ops.size(); ++i) {
@@ -213,28 +211,18 @@ TEST(DoryPolicy, OneDimensionalNetworkRunsTheColumnSplitKernel) {
   }
 }
 
-Compilation dory_compilation(const ir::Graph& g, Target& target) {
-  apply_policy_settings(TilerPolicy::dory, target);
-  Compilation c;
-  c.graph = &g;
-  c.target = &target;
-  c.tiler = TilerPolicy::dory;
-  run_backend_passes(c);
-  return c;
-}
-
 // DORY's layer template runs its layer 0 on pulp_nn_conv_Ho_parallel even
 // when it is 1x1 (the eegnets of dory_examples); later 1x1 layers run the
 // pointwise kernel.
 TEST(DoryPolicy, FirstLayerRunsTheIm2colKernelEvenWhenPointwise) {
   const ir::Graph first = testing::make_conv_graph(1, 64, 16, 8, 1, 1, 0);
-  Target t1 = load_default_target();
-  const Compilation c1 = dory_compilation(first, t1);
-  expect_dory_plan(first, c1, TilerPolicy::dory, t1.l1_budget_bytes);
+  Target dory_target = load_default_target();
+  apply_policy_settings(TilerPolicy::dory, dory_target);
+  const Compilation c1 = compiled(first, dory_target, TilerPolicy::dory);
+  expect_dory_plan(first, c1, TilerPolicy::dory, dory_target.l1_budget_bytes);
   EXPECT_EQ(c1.tilings.front().kernel, kernels::KernelId::conv2d_im2col_ho);
   const ir::Graph g = testing::make_depthwise_separable_graph(16);
-  Target t2 = load_default_target();
-  const Compilation c2 = dory_compilation(g, t2);
+  const Compilation c2 = compiled(g, load_default_target(), TilerPolicy::dory);
   int pointwise = 0;
   for (std::size_t i = 1; i < g.ops.size(); ++i) {
     if (g.ops[i].type != ir::OpType::conv2d || g.ops[i].conv().k_h != 1) continue;
@@ -250,14 +238,7 @@ TEST(DoryPolicy, DronetAndSeparablePlansAreValidAtEveryBudget) {
        {testing::make_dronet_graph(), testing::make_depthwise_separable_graph(64),
         testing::make_depthwise_separable_graph(24)}) {
     for (const uint32_t budget : {38000u, 20000u, 13000u}) {
-      Target target = load_default_target();
-      apply_policy_settings(TilerPolicy::dory, target);
-      set_l1_budget(target, budget);
-      Compilation c;
-      c.graph = &g;
-      c.target = &target;
-      c.tiler = TilerPolicy::dory;
-      run_backend_passes(c);
+      const Compilation c = compiled(g, load_default_target(), TilerPolicy::dory, budget);
       expect_dory_plan(g, c, TilerPolicy::dory, budget);
       for (const LayerTiling& t : c.tilings) fallbacks += t.policy_fallback ? 1 : 0;
       layers += static_cast<int>(c.tilings.size());
