@@ -36,13 +36,7 @@ class EmitGvsoc : public ::testing::Test {
         0);
   }
 
-  CommandResult make(const std::string& args) const {
-    const fs::path log = dir_ / "make.log";
-    CommandResult r =
-        run_command(fmt::format("make -s -C {} {}", quote(dir_ / "project"), args), log.string());
-    if (r.exit_code != 0) r.out += read_text(log);
-    return r;
-  }
+  CommandResult make(const std::string& args) const { return run_make(dir_ / "project", args); }
 
   fs::path dir_, input_;
   static constexpr int kLastLayer = 14;

@@ -51,6 +51,15 @@ inline std::string read_text(const fs::path& p) {
   return s.str();
 }
 
+// `make -s -C PROJECT ARGS`, stderr in PROJECT/../make.log, appended to the
+// output when make fails.
+inline CommandResult run_make(const fs::path& project, const std::string& args) {
+  const fs::path log = project.parent_path() / "make.log";
+  CommandResult r = run_command("make -s -C " + quote(project) + " " + args, log.string());
+  if (r.exit_code != 0) r.out += read_text(log);
+  return r;
+}
+
 // Fails the test (never skips) when a tool the emitted builds need is missing.
 inline ::testing::AssertionResult have_tool(const std::string& tool) {
   if (run_command("command -v " + tool + " > /dev/null 2>&1").exit_code == 0)

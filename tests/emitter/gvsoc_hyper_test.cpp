@@ -98,13 +98,7 @@ class GvsocHyperApp : public ::testing::Test {
               std::string::npos);
   }
 
-  CommandResult make(const std::string& args) const {
-    const fs::path log = dir_ / "make.log";
-    CommandResult r =
-        run_command(fmt::format("make -s -C {} {}", quote(dir_ / "project"), args), log.string());
-    if (r.exit_code != 0) r.out += read_text(log);
-    return r;
-  }
+  CommandResult make(const std::string& args) const { return run_make(dir_ / "project", args); }
 
   fs::path dir_, input_;
 };
