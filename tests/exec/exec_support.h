@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <random>
 #include <span>
 #include <string>
@@ -81,6 +82,36 @@ inline ::testing::AssertionResult same_layer(const runtime::LayerOutput& actual,
          << " differ, first at (" << h << "," << w << "," << c << ") expected "
          << expected.at(static_cast<std::size_t>(first)) << " actual "
          << actual.values[static_cast<std::size_t>(first)];
+}
+
+// `g` compiled at each of `l1_budgets_bytes` and run on `input` in
+// every_mode(), keeping every layer; `check` sees each run's result (traced
+// with `name`, the budget and the mode).
+template <class Check>
+void for_every_run(const ir::Graph& g, std::initializer_list<uint32_t> l1_budgets_bytes,
+                   const ir::TensorData& input, const std::string& name, Check check) {
+  for (uint32_t budget : l1_budgets_bytes) {
+    const std::vector<uint8_t> plan = compile(g, budget);
+    for (runtime::ExecOptions o : every_mode()) {
+      o.keep_layer_outputs = true;
+      SCOPED_TRACE(fmt::format("{} budget {} {}", name, budget, describe(o)));
+      runtime::Executor ex = make_executor(plan, o);
+      check(ex.run(as_bytes(input)));
+    }
+  }
+}
+
+// for_every_run() whose every layer equals the reference's `outputs`.
+inline void expect_every_run_matches(const ir::Graph& g,
+                                     std::initializer_list<uint32_t> l1_budgets_bytes,
+                                     const ir::TensorData& input,
+                                     const std::vector<ir::TensorData>& outputs,
+                                     const std::string& name) {
+  for_every_run(g, l1_budgets_bytes, input, name, [&](const runtime::RunResult& r) {
+    ASSERT_EQ(r.layers.size(), outputs.size());
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+      EXPECT_TRUE(same_layer(r.layers[i], outputs[i]));
+  });
 }
 
 }  // namespace wren::exec_test

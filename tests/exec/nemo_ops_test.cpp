@@ -237,18 +237,7 @@ void check_net(NemoNet& net, const std::string& name, const std::vector<int64_t>
   ASSERT_EQ(g.outputs.size(), 1u);
   EXPECT_EQ(g.tensor(g.outputs[0]).name, net.logits());
 
-  for (uint32_t budget : {36700u, 16000u}) {
-    const std::vector<uint8_t> plan = compile(g, budget);
-    for (ExecOptions o : every_mode()) {
-      o.keep_layer_outputs = true;
-      SCOPED_TRACE(fmt::format("{} budget {} {}", name, budget, describe(o)));
-      runtime::Executor ex = make_executor(plan, o);
-      const runtime::RunResult& r = ex.run(as_bytes(input));
-      ASSERT_EQ(r.layers.size(), outputs.size());
-      for (std::size_t i = 0; i < outputs.size(); ++i)
-        EXPECT_TRUE(same_layer(r.layers[i], outputs[i]));
-    }
-  }
+  expect_every_run_matches(g, {36700u, 16000u}, input, outputs, name);
   fs::remove(path);
 }
 
@@ -303,22 +292,15 @@ TEST(NemoOps, DivisorTwoToTheDMinusOneDividesExactlyInEveryMode) {
   for (int i = 0; i < 256; ++i)
     for (int k : kappa) differ += (i * k * 17) / 255 != (i * k * 17) >> 8;
   EXPECT_GT(differ, 10);
-  for (uint32_t budget : {36700u, 1000u}) {
-    const std::vector<uint8_t> plan = compile(g, budget);
-    for (ExecOptions o : every_mode()) {
-      o.keep_layer_outputs = true;
-      SCOPED_TRACE(fmt::format("budget {} {}", budget, describe(o)));
-      runtime::Executor ex = make_executor(plan, o);
-      const runtime::RunResult& r = ex.run(as_bytes(input));
-      ASSERT_EQ(r.layers.size(), 1u);
-      ASSERT_EQ(r.layers[0].values.size(), 1024u);
-      for (int i = 0; i < 256; ++i)
-        for (int c = 0; c < 4; ++c)
-          ASSERT_EQ(r.layers[0].values[static_cast<std::size_t>(i) * 4 + c],
-                    std::min(255, i * kappa[c] * 17 / 255))
-              << "x " << i << " channel " << c;
-    }
-  }
+  for_every_run(g, {36700u, 1000u}, input, "2^d - 1", [&](const runtime::RunResult& r) {
+    ASSERT_EQ(r.layers.size(), 1u);
+    ASSERT_EQ(r.layers[0].values.size(), 1024u);
+    for (int i = 0; i < 256; ++i)
+      for (int c = 0; c < 4; ++c)
+        ASSERT_EQ(r.layers[0].values[static_cast<std::size_t>(i) * 4 + c],
+                  std::min(255, i * kappa[c] * 17 / 255))
+            << "x " << i << " channel " << c;
+  });
 }
 
 TEST(NemoOps, ConvsKeepTheirDilationAndFoldedPadding) {

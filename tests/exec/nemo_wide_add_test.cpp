@@ -24,7 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using runtime::ExecMode;
-using runtime::ExecOptions;
 using test::OnnxBuilder;
 using test::OnnxEval;
 using test::Value;
@@ -118,19 +117,12 @@ void check_wide(OnnxBuilder& b, const std::string& name, std::size_t expected_op
   }
   EXPECT_GT(wide, 20);  // the sums do leave 8 bits
 
-  for (uint32_t budget : {36700u, 2000u}) {
-    const std::vector<uint8_t> plan = compile(g, budget);
-    for (ExecOptions o : every_mode()) {
-      o.keep_layer_outputs = true;
-      SCOPED_TRACE(fmt::format("{} budget {} {}", name, budget, describe(o)));
-      runtime::Executor ex = make_executor(plan, o);
-      const runtime::RunResult& r = ex.run(as_bytes(input));
-      ASSERT_EQ(r.layers.size(), outputs.size());
-      for (std::size_t i = 0; i < outputs.size(); ++i)
-        EXPECT_TRUE(same_layer(r.layers[i], outputs[i]));
-      EXPECT_EQ(r.layers[2].copies, 2);
-    }
-  }
+  for_every_run(g, {36700u, 2000u}, input, name, [&](const runtime::RunResult& r) {
+    ASSERT_EQ(r.layers.size(), outputs.size());
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+      EXPECT_TRUE(same_layer(r.layers[i], outputs[i]));
+    EXPECT_EQ(r.layers[2].copies, 2);
+  });
 }
 
 TEST(NemoWideAdd, UnclippedSumIsKeptExactlyThroughAConv) {
